@@ -1,0 +1,82 @@
+//! The `scenec` command line.
+
+use clap::{Parser, ValueEnum};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// kiln scene compiler: validates an XML scene, resolves refs, bakes
+/// transforms, loads OBJ meshes and textures, and writes a render-ready blob
+/// for `kernel`.
+#[derive(Parser)]
+#[command(name = "scenec", version, after_help = "Examples:\n  scenec scenes/cornell-box.xml -o cornell.bin\n  scenec scene.xml --emit ir\n  scenec scene.xml --timings\n\nExit codes: 0 success, 1 the scene has errors, 2 bad usage.")]
+struct Cli {
+    /// The scene file (XML).
+    scene: PathBuf,
+    /// Where to write the blob [default: the scene's name with `.bin`].
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Print an intermediate form instead of (or, with -o, besides) writing.
+    #[arg(long, value_name = "WHAT")]
+    emit: Option<Emit>,
+    /// Print the time each compiler phase took.
+    #[arg(long)]
+    timings: bool,
+    /// Colour diagnostics.
+    #[arg(long, value_name = "WHEN", default_value = "auto")]
+    color: Color,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Emit {
+    /// The compiled scene in readable text.
+    Ir,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+enum Color {
+    Auto,
+    Always,
+    Never,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let color = match cli.color {
+        Color::Always => true,
+        Color::Never => false,
+        Color::Auto => std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
+    };
+    let c = scenec::compile(&cli.scene);
+    eprint!("{}", c.render_diagnostics(color));
+    if cli.timings {
+        let total: std::time::Duration = c.timings.iter().map(|(_, d)| *d).sum();
+        eprintln!("timings:");
+        for (name, d) in &c.timings {
+            eprintln!("  {name:<8} {:>10.3} ms", d.as_secs_f64() * 1e3);
+        }
+        eprintln!("  {:<8} {:>10.3} ms", "total", total.as_secs_f64() * 1e3);
+    }
+    let Some(out) = c.output else {
+        return ExitCode::from(1);
+    };
+    if let Some(Emit::Ir) = cli.emit {
+        print!("{}", out.ir_text);
+        if cli.output.is_none() {
+            return ExitCode::SUCCESS;
+        }
+    }
+    let path = cli.output.unwrap_or_else(|| cli.scene.with_extension("bin"));
+    if let Err(e) = scenec::write_atomic(&path, &out.blob) {
+        eprintln!("error: cannot write `{}`: {e}", path.display());
+        return ExitCode::from(1);
+    }
+    eprintln!(
+        "wrote {} ({} triangles, {:.1} KiB, features: {})",
+        path.display(),
+        out.triangles,
+        out.blob.len() as f64 / 1024.0,
+        out.features.names().join(", ")
+    );
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,362 @@
+//! Reading and validating a blob.
+
+use crate::layout::*;
+use crate::manifest::*;
+use crate::{decode_manifest, FeatureSet};
+use thiserror::Error;
+
+/// Why a blob was rejected.
+#[derive(Debug, Error, PartialEq)]
+pub enum BlobError {
+    #[error("not a kiln blob (bad magic); compile the scene with `scenec scene.xml -o scene.bin`")]
+    BadMagic,
+    #[error("blob format version {found}, this kernel reads version {expected}: recompile with scenec")]
+    Version { found: u32, expected: u32 },
+    #[error("blob was written with a different byte order")]
+    Endian,
+    #[error("blob is truncated or has trailing bytes: header says {expected} bytes, file has {found}")]
+    Length { expected: u64, found: u64 },
+    #[error("blob buffer is not aligned for in-place use")]
+    Misaligned,
+    #[error("unknown section kind {0}: recompile with scenec")]
+    UnknownSection(u32),
+    #[error("section `{0}` appears twice")]
+    DuplicateSection(&'static str),
+    #[error("section `{0}` is missing")]
+    MissingSection(&'static str),
+    #[error("section `{name}` is malformed: {why}")]
+    Section { name: &'static str, why: String },
+    #[error("section `{0}` fails its checksum (corrupt file)")]
+    Checksum(&'static str),
+    #[error("unknown feature bits {0:#x}: recompile with scenec")]
+    Features(u64),
+    #[error("manifest cannot be decoded: {0}")]
+    Manifest(String),
+    #[error("invalid blob: {0}")]
+    Invalid(String),
+}
+
+/// Bytes with an alignment suitable for casting any blob record (used where
+/// the blob is not memory-mapped, e.g. in tests).
+pub struct AlignedBuf {
+    words: Vec<u64>,
+    len: usize,
+}
+
+impl AlignedBuf {
+    pub fn new(bytes: &[u8]) -> AlignedBuf {
+        let mut words = vec![0u64; bytes.len().div_ceil(8)];
+        bytemuck::cast_slice_mut::<u64, u8>(&mut words)[..bytes.len()].copy_from_slice(bytes);
+        AlignedBuf { words, len: bytes.len() }
+    }
+    pub fn as_bytes(&self) -> &[u8] {
+        &bytemuck::cast_slice::<u64, u8>(&self.words)[..self.len]
+    }
+}
+
+/// A validated blob: typed views into the bytes it was parsed from.
+#[derive(Debug)]
+pub struct Blob<'a> {
+    pub header: Header,
+    pub features: FeatureSet,
+    pub manifest: Manifest,
+    pub triangles: &'a [Triangle],
+    pub shading: &'a [TriShading],
+    pub tri_info: &'a [TriInfo],
+    pub bvh_nodes: &'a [BvhNode],
+    pub emitter_tris: &'a [EmitterTri],
+    pub texels: &'a [Texel],
+    /// The section table as found (for `kernel info`).
+    pub sections: Vec<SectionEntry>,
+}
+
+fn invalid(why: impl Into<String>) -> BlobError {
+    BlobError::Invalid(why.into())
+}
+
+fn cast<'a, T: bytemuck::Pod>(bytes: &'a [u8], kind: SectionKind) -> Result<&'a [T], BlobError> {
+    bytemuck::try_cast_slice(bytes).map_err(|e| BlobError::Section {
+        name: kind.name(),
+        why: format!("{e:?}"),
+    })
+}
+
+impl<'a> Blob<'a> {
+    /// Checks every byte of `bytes` once and returns typed views.
+    pub fn parse(bytes: &'a [u8]) -> Result<Blob<'a>, BlobError> {
+        let header_len = std::mem::size_of::<Header>();
+        if bytes.len() < header_len || bytes[..8] != MAGIC {
+            return Err(BlobError::BadMagic);
+        }
+        let header: Header = bytemuck::pod_read_unaligned(&bytes[..header_len]);
+        if header.version != VERSION {
+            return Err(BlobError::Version { found: header.version, expected: VERSION });
+        }
+        if u32::from_le(header.endian) != ENDIAN_MARKER || !cfg!(target_endian = "little") {
+            return Err(BlobError::Endian);
+        }
+        if header.file_len != bytes.len() as u64 {
+            return Err(BlobError::Length { expected: header.file_len, found: bytes.len() as u64 });
+        }
+        if bytes.as_ptr() as usize % 8 != 0 {
+            return Err(BlobError::Misaligned);
+        }
+        if header.features & !FeatureSet::known_bits() != 0 {
+            return Err(BlobError::Features(header.features & !FeatureSet::known_bits()));
+        }
+        let entry_len = std::mem::size_of::<SectionEntry>();
+        let table_end = (header.section_count as usize)
+            .checked_mul(entry_len)
+            .and_then(|n| n.checked_add(header_len))
+            .filter(|&end| end <= bytes.len())
+            .ok_or_else(|| invalid("section table runs past the end of the blob"))?;
+        let mut sections = Vec::with_capacity(header.section_count as usize);
+        let mut found: [Option<&'a [u8]>; 8] = [None; 8];
+        for chunk in bytes[header_len..table_end].chunks_exact(entry_len) {
+            let e: SectionEntry = bytemuck::pod_read_unaligned(chunk);
+            let kind = SectionKind::from_u32(e.kind).ok_or(BlobError::UnknownSection(e.kind))?;
+            let name = kind.name();
+            let bad = |why: String| BlobError::Section { name, why };
+            if e.elem_size != kind.elem_size() {
+                return Err(bad(format!("record size {} instead of {}", e.elem_size, kind.elem_size())));
+            }
+            if e.offset % SECTION_ALIGN != 0 || e.offset < table_end as u64 {
+                return Err(bad(format!("offset {} is not 64-byte aligned after the table", e.offset)));
+            }
+            if e.len % e.elem_size as u64 != 0 {
+                return Err(bad(format!("length {} is not a multiple of {}", e.len, e.elem_size)));
+            }
+            let end = e
+                .offset
+                .checked_add(e.len)
+                .filter(|&end| end <= bytes.len() as u64)
+                .ok_or_else(|| bad("runs past the end of the blob".into()))?;
+            let data = &bytes[e.offset as usize..end as usize];
+            if *blake3::hash(data).as_bytes() != e.checksum {
+                return Err(BlobError::Checksum(name));
+            }
+            let slot = &mut found[kind as usize];
+            if slot.is_some() {
+                return Err(BlobError::DuplicateSection(name));
+            }
+            *slot = Some(data);
+            sections.push(e);
+        }
+        let get = |kind: SectionKind| found[kind as usize];
+        let need = |kind: SectionKind| get(kind).ok_or(BlobError::MissingSection(kind.name()));
+        let manifest = decode_manifest(need(SectionKind::Manifest)?)?;
+        let empty: &[u8] = &[];
+        let blob = Blob {
+            header,
+            features: FeatureSet(header.features),
+            triangles: cast(need(SectionKind::Triangles)?, SectionKind::Triangles)?,
+            shading: cast(need(SectionKind::Shading)?, SectionKind::Shading)?,
+            tri_info: cast(need(SectionKind::TriInfo)?, SectionKind::TriInfo)?,
+            bvh_nodes: cast(get(SectionKind::BvhNodes).unwrap_or(empty), SectionKind::BvhNodes)?,
+            emitter_tris: cast(get(SectionKind::EmitterTris).unwrap_or(empty), SectionKind::EmitterTris)?,
+            texels: cast(get(SectionKind::Texels).unwrap_or(empty), SectionKind::Texels)?,
+            manifest,
+            sections,
+        };
+        blob.validate()?;
+        Ok(blob)
+    }
+
+    /// Checks every index and every number the kernel relies on.
+    fn validate(&self) -> Result<(), BlobError> {
+        let m = &self.manifest;
+        let n = self.triangles.len();
+        if self.shading.len() != n || self.tri_info.len() != n {
+            return Err(invalid(format!(
+                "{} triangles but {} shading and {} tri-info records",
+                n,
+                self.shading.len(),
+                self.tri_info.len()
+            )));
+        }
+        if n > u32::MAX as usize - 1 {
+            return Err(invalid("too many triangles"));
+        }
+        let finite3 = |v: &[f32; 3]| v.iter().all(|x| x.is_finite());
+        for (i, t) in self.triangles.iter().enumerate() {
+            if !t.v.iter().all(finite3) {
+                return Err(invalid(format!("triangle {i} has a non-finite vertex")));
+            }
+        }
+        for (i, s) in self.shading.iter().enumerate() {
+            if !s.n.iter().all(finite3) || !s.uv.iter().flatten().all(|x| x.is_finite()) {
+                return Err(invalid(format!("triangle {i} has non-finite shading data")));
+            }
+        }
+        for (i, t) in self.tri_info.iter().enumerate() {
+            if t.material as usize >= m.materials.len() {
+                return Err(invalid(format!("triangle {i} names material {} of {}", t.material, m.materials.len())));
+            }
+            if t.light != NO_LIGHT && t.light as usize >= m.lights.len() {
+                return Err(invalid(format!("triangle {i} names light {} of {}", t.light, m.lights.len())));
+            }
+        }
+        self.validate_camera()?;
+        self.validate_materials()?;
+        self.validate_textures()?;
+        self.validate_lights()?;
+        self.validate_bvh()?;
+        Ok(())
+    }
+
+    fn validate_camera(&self) -> Result<(), BlobError> {
+        let c = &self.manifest.camera;
+        let ok = [c.eye, c.forward, c.right, c.up].iter().flatten().all(|x| x.is_finite())
+            && c.fov_y_deg > 0.0
+            && c.fov_y_deg < 180.0
+            && (1..=16384).contains(&c.width)
+            && (1..=16384).contains(&c.height);
+        if !ok {
+            return Err(invalid("camera is out of range"));
+        }
+        let spp = match self.manifest.renderer {
+            Renderer::Raycasting => 1,
+            Renderer::RecursiveRaytracing { max_depth, samples_per_pixel } => {
+                if max_depth > 1024 {
+                    return Err(invalid("maxDepth is out of range"));
+                }
+                samples_per_pixel
+            }
+            Renderer::Pathtracing { samples_per_pixel, .. } => samples_per_pixel,
+        };
+        if !(1..=65536).contains(&spp) {
+            return Err(invalid("samplesPerPixel is out of range"));
+        }
+        if self.manifest.intersector == Intersector::Linear && !self.bvh_nodes.is_empty() {
+            return Err(invalid("a BVH section in a blob whose intersector is `linear`"));
+        }
+        Ok(())
+    }
+
+    fn validate_materials(&self) -> Result<(), BlobError> {
+        let ntex = self.manifest.textures.len();
+        let tex_ok = |t: u32| (t as usize) < ntex;
+        let color_ok = |c: &ColorSource| match c {
+            ColorSource::Const(v) => v.iter().all(|x| x.is_finite() && *x >= 0.0),
+            ColorSource::Texture { texture } => tex_ok(*texture),
+        };
+        let scalar_ok = |s: &ScalarSource| match s {
+            ScalarSource::Const(v) => v.is_finite() && *v >= 0.0,
+            ScalarSource::Texture { texture, channel, scale } => {
+                tex_ok(*texture) && *channel < 4 && scale.is_finite() && *scale >= 0.0
+            }
+        };
+        for (mi, mat) in self.manifest.materials.iter().enumerate() {
+            let bad = |why: &str| invalid(format!("material {mi} (`{}`): {why}", mat.name));
+            if mat.root as usize >= mat.nodes.len() {
+                return Err(bad("root index out of range"));
+            }
+            for (i, node) in mat.nodes.iter().enumerate() {
+                let child_ok = |c: u32| (c as usize) < i;
+                let ok = match node {
+                    BsdfNode::Diffuse { albedo } => color_ok(albedo),
+                    BsdfNode::Phong { albedo, sharpness } => color_ok(albedo) && scalar_ok(sharpness),
+                    BsdfNode::Sum(children) => children.iter().all(|&c| child_ok(c)),
+                    BsdfNode::NormalMap { texture, inner } => tex_ok(*texture) && child_ok(*inner),
+                    BsdfNode::BumpMap { texture, scale, channel, inner } => {
+                        tex_ok(*texture) && scale.is_finite() && *channel < 4 && child_ok(*inner)
+                    }
+                };
+                if !ok {
+                    return Err(bad(&format!("node {i} has an invalid index or value")));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_textures(&self) -> Result<(), BlobError> {
+        for (i, t) in self.manifest.textures.iter().enumerate() {
+            let end = (t.width as u64)
+                .checked_mul(t.height as u64)
+                .and_then(|n| n.checked_add(t.first_texel));
+            let ok = t.width >= 1
+                && t.height >= 1
+                && t.width <= 16384
+                && t.height <= 16384
+                && end.is_some_and(|end| end <= self.texels.len() as u64);
+            if !ok {
+                return Err(invalid(format!("texture {i} (`{}`) lies outside the texel section", t.name)));
+            }
+        }
+        if !self.texels.iter().all(|t| t.rgba.iter().all(|x| x.is_finite())) {
+            return Err(invalid("a texel is not finite"));
+        }
+        Ok(())
+    }
+
+    fn validate_lights(&self) -> Result<(), BlobError> {
+        let finite = |v: &[f32; 3]| v.iter().all(|x| x.is_finite());
+        let nonneg = |v: &[f32; 3]| v.iter().all(|x| x.is_finite() && *x >= 0.0);
+        let att_ok = |a: &[f32; 3]| nonneg(a) && a.iter().any(|x| *x > 0.0);
+        let unit = |v: &[f32; 3]| finite(v) && ((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) - 1.0).abs() < 1e-3;
+        for (i, l) in self.manifest.lights.iter().enumerate() {
+            let ok = match l {
+                Light::Point { position, power, attenuation } => finite(position) && nonneg(power) && att_ok(attenuation),
+                Light::Spot { position, direction, power, cutoff_deg, sharpness, attenuation } => {
+                    finite(position)
+                        && unit(direction)
+                        && nonneg(power)
+                        && *cutoff_deg > 0.0
+                        && *cutoff_deg <= 180.0
+                        && sharpness.is_finite()
+                        && *sharpness >= 0.0
+                        && att_ok(attenuation)
+                }
+                Light::Directional { direction, irradiance } => unit(direction) && nonneg(irradiance),
+                Light::Area { power, attenuation, radiance, area, first, count } => {
+                    let range = (*first as usize)
+                        .checked_add(*count as usize)
+                        .filter(|&end| end <= self.emitter_tris.len() && *count > 0);
+                    nonneg(power)
+                        && att_ok(attenuation)
+                        && nonneg(radiance)
+                        && area.is_finite()
+                        && *area > 0.0
+                        && range.is_some_and(|end| {
+                            let tris = &self.emitter_tris[*first as usize..end];
+                            let mut prev = 0.0f32;
+                            tris.iter().all(|e| {
+                                let ok = (e.triangle as usize) < self.triangles.len()
+                                    && self.tri_info[e.triangle as usize].light == i as u32
+                                    && e.cdf >= prev
+                                    && e.cdf <= 1.0;
+                                prev = e.cdf;
+                                ok
+                            }) && prev == 1.0
+                        })
+                }
+            };
+            if !ok {
+                return Err(invalid(format!("light {i} has an invalid value or range")));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_bvh(&self) -> Result<(), BlobError> {
+        let nodes = self.bvh_nodes;
+        let ntri = self.triangles.len() as u64;
+        for (i, node) in nodes.iter().enumerate() {
+            let finite = node.min.iter().chain(&node.max).all(|x| x.is_finite());
+            let ok = finite
+                && if node.count == 0 {
+                    // Interior: left child is i + 1, right child after it.
+                    (i + 1) < nodes.len()
+                        && (node.index as usize) > i + 1
+                        && (node.index as usize) < nodes.len()
+                } else {
+                    (node.index as u64) + (node.count as u64) <= ntri
+                };
+            if !ok {
+                return Err(invalid(format!("BVH node {i} has an invalid child or range")));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,252 @@
+//! The watertight ray/triangle test and the hit point's error bound.
+
+use super::{difference_of_products, gamma, Ray};
+use glam::Vec3;
+
+/// Where a ray meets a triangle: the ray parameter and barycentrics
+/// (`p = b[0] p0 + b[1] p1 + b[2] p2`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriHit {
+    pub t: f32,
+    pub b: [f32; 3],
+}
+
+#[inline]
+fn permute(v: Vec3, kx: usize, ky: usize, kz: usize) -> Vec3 {
+    Vec3::new(v[kx], v[ky], v[kz])
+}
+
+/// Intersects `ray` with the triangle `(p0, p1, p2)` for `t` in `(0, t_max]`.
+///
+/// This is pbrt-v4's `IntersectTriangle` (Woop, Benthin, Wald 2013): the
+/// ray is translated to the origin, the axes are permuted so that the largest
+/// component of `|d|` is z, the triangle is sheared so that the ray points
+/// along +z, and the 2D edge functions decide. Edge functions that round to
+/// exactly 0 are recomputed in `f64`, so a ray through an edge shared by two
+/// triangles hits at least one of them (no cracks). Both faces are hit;
+/// `t` is conservatively positive.
+#[inline]
+pub fn intersect_triangle(ray: &Ray, t_max: f32, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<TriHit> {
+    // Degenerate triangles are never hit.
+    if (p2 - p0).cross(p1 - p0).length_squared() == 0.0 {
+        return None;
+    }
+    // Translate to the ray origin.
+    let mut p0t = p0 - ray.o;
+    let mut p1t = p1 - ray.o;
+    let mut p2t = p2 - ray.o;
+    // Permute so that the largest |d| axis is z.
+    let ad = ray.d.abs();
+    let kz = if ad.x > ad.y {
+        if ad.x > ad.z {
+            0
+        } else {
+            2
+        }
+    } else if ad.y > ad.z {
+        1
+    } else {
+        2
+    };
+    let kx = if kz == 2 { 0 } else { kz + 1 };
+    let ky = if kx == 2 { 0 } else { kx + 1 };
+    let d = permute(ray.d, kx, ky, kz);
+    if d.z == 0.0 || !d.is_finite() {
+        return None;
+    }
+    p0t = permute(p0t, kx, ky, kz);
+    p1t = permute(p1t, kx, ky, kz);
+    p2t = permute(p2t, kx, ky, kz);
+    // Shear so that the ray direction becomes +z.
+    let sx = -d.x / d.z;
+    let sy = -d.y / d.z;
+    let sz = 1.0 / d.z;
+    p0t.x += sx * p0t.z;
+    p0t.y += sy * p0t.z;
+    p1t.x += sx * p1t.z;
+    p1t.y += sy * p1t.z;
+    p2t.x += sx * p2t.z;
+    p2t.y += sy * p2t.z;
+    // Edge functions.
+    let mut e0 = difference_of_products(p1t.x, p2t.y, p1t.y, p2t.x);
+    let mut e1 = difference_of_products(p2t.x, p0t.y, p2t.y, p0t.x);
+    let mut e2 = difference_of_products(p0t.x, p1t.y, p0t.y, p1t.x);
+    if e0 == 0.0 || e1 == 0.0 || e2 == 0.0 {
+        let (x0, y0) = (p0t.x as f64, p0t.y as f64);
+        let (x1, y1) = (p1t.x as f64, p1t.y as f64);
+        let (x2, y2) = (p2t.x as f64, p2t.y as f64);
+        e0 = (y2 * x1 - x2 * y1) as f32;
+        e1 = (y0 * x2 - x0 * y2) as f32;
+        e2 = (y1 * x0 - x1 * y0) as f32;
+    }
+    // The ray misses if the edge functions have mixed signs.
+    if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) && (e0 > 0.0 || e1 > 0.0 || e2 > 0.0) {
+        return None;
+    }
+    let det = e0 + e1 + e2;
+    if det == 0.0 {
+        return None;
+    }
+    // Scaled hit distance, compared against t_max without dividing.
+    p0t.z *= sz;
+    p1t.z *= sz;
+    p2t.z *= sz;
+    let t_scaled = e0 * p0t.z + e1 * p1t.z + e2 * p2t.z;
+    if det < 0.0 && (t_scaled >= 0.0 || t_scaled < t_max * det) {
+        return None;
+    }
+    if det > 0.0 && (t_scaled <= 0.0 || t_scaled > t_max * det) {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    let b = [e0 * inv_det, e1 * inv_det, e2 * inv_det];
+    let t = t_scaled * inv_det;
+    if !t.is_finite() {
+        return None;
+    }
+    // Make sure t is conservatively greater than zero (pbrt-v4 §6.8.7).
+    let max_zt = Vec3::new(p0t.z, p1t.z, p2t.z).abs().max_element();
+    let delta_z = gamma(3) * max_zt;
+    let max_xt = Vec3::new(p0t.x, p1t.x, p2t.x).abs().max_element();
+    let max_yt = Vec3::new(p0t.y, p1t.y, p2t.y).abs().max_element();
+    let delta_x = gamma(5) * (max_xt + max_zt);
+    let delta_y = gamma(5) * (max_yt + max_zt);
+    let delta_e = 2.0 * (gamma(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
+    let max_e = Vec3::new(e0, e1, e2).abs().max_element();
+    let delta_t = 3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
+    if t <= delta_t {
+        return None;
+    }
+    Some(TriHit { t, b })
+}
+
+/// The hit point from barycentrics, with a conservative per-axis bound on
+/// its floating-point error (pbrt-v4: `gamma(7) * sum |b_i p_i|`).
+#[inline]
+pub fn hit_point(b: [f32; 3], p0: Vec3, p1: Vec3, p2: Vec3) -> (Vec3, Vec3) {
+    let (a, c, e) = (b[0] * p0, b[1] * p1, b[2] * p2);
+    let p = a + c + e;
+    let err = gamma(7) * (a.abs() + c.abs() + e.abs());
+    (p, err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+
+    fn tri() -> (Vec3, Vec3, Vec3) {
+        (Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0))
+    }
+
+    #[test]
+    fn hits_inside_with_barycentrics() {
+        let (a, b, c) = tri();
+        let ray = Ray::new(Vec3::new(0.25, 0.5, 2.0), Vec3::new(0.0, 0.0, -1.0));
+        let h = intersect_triangle(&ray, f32::INFINITY, a, b, c).unwrap();
+        assert!((h.t - 2.0).abs() < 1e-6);
+        assert!((h.b[0] - 0.25).abs() < 1e-6, "{:?}", h.b);
+        assert!((h.b[1] - 0.25).abs() < 1e-6);
+        assert!((h.b[2] - 0.5).abs() < 1e-6);
+        let (p, err) = hit_point(h.b, a, b, c);
+        assert!((p - Vec3::new(0.25, 0.5, 0.0)).length() < 1e-6);
+        assert!(err.max_element() < 1e-5 && err.min_element() >= 0.0);
+    }
+
+    #[test]
+    fn hits_back_faces_too() {
+        let (a, b, c) = tri();
+        let ray = Ray::new(Vec3::new(0.25, 0.25, -3.0), Vec3::new(0.0, 0.0, 1.0));
+        let h = intersect_triangle(&ray, f32::INFINITY, a, b, c).unwrap();
+        assert!((h.t - 3.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn misses_outside_behind_and_beyond_t_max() {
+        let (a, b, c) = tri();
+        let down = Vec3::new(0.0, 0.0, -1.0);
+        // Outside the triangle.
+        assert!(intersect_triangle(&Ray::new(Vec3::new(0.8, 0.8, 1.0), down), f32::INFINITY, a, b, c).is_none());
+        assert!(intersect_triangle(&Ray::new(Vec3::new(-0.1, 0.5, 1.0), down), f32::INFINITY, a, b, c).is_none());
+        // Behind the origin.
+        assert!(intersect_triangle(&Ray::new(Vec3::new(0.2, 0.2, -1.0), down), f32::INFINITY, a, b, c).is_none());
+        // Beyond t_max.
+        assert!(intersect_triangle(&Ray::new(Vec3::new(0.2, 0.2, 1.0), down), 0.5, a, b, c).is_none());
+        // Parallel to the plane.
+        let along = Vec3::new(1.0, 0.0, 0.0);
+        assert!(intersect_triangle(&Ray::new(Vec3::new(-1.0, 0.2, 0.0), along), f32::INFINITY, a, b, c).is_none());
+        // Degenerate triangle.
+        assert!(intersect_triangle(&Ray::new(Vec3::new(0.2, 0.0, 1.0), down), f32::INFINITY, a, b, a + b).is_none());
+    }
+
+    /// Rays aimed exactly at points of an edge shared by two triangles never
+    /// pass between them, whatever the origin.
+    #[test]
+    fn shared_edge_is_watertight() {
+        let mut rng = Rng::new(7, 0);
+        for scale in [1e-4f32, 1.0, 1e3, 1e6] {
+            // Quad split along its diagonal a-c, irregular so that the edge is
+            // not axis-aligned.
+            let a = Vec3::new(-1.0, -0.9, 0.1) * scale;
+            let b = Vec3::new(1.1, -1.0, -0.2) * scale;
+            let c = Vec3::new(0.9, 1.2, 0.05) * scale;
+            let d = Vec3::new(-1.05, 0.8, 0.3) * scale;
+            for _ in 0..20_000 {
+                let s = rng.uniform();
+                let target = a + s * (c - a);
+                let o = (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0) * 3.0 * scale
+                    + Vec3::new(0.0, 0.0, 4.0 * scale * if rng.uniform() < 0.5 { 1.0 } else { -1.0 });
+                let ray = Ray::new(o, target - o);
+                let h1 = intersect_triangle(&ray, f32::INFINITY, a, b, c);
+                let h2 = intersect_triangle(&ray, f32::INFINITY, a, c, d);
+                assert!(h1.is_some() || h2.is_some(), "ray {ray:?} slipped through the edge at scale {scale}");
+            }
+        }
+    }
+
+    /// Rays from inside a closed mesh always hit it.
+    #[test]
+    fn rays_from_inside_a_closed_mesh_all_hit() {
+        let mut rng = Rng::new(11, 3);
+        // An octahedron: its edges and vertices are where a non-watertight
+        // test leaks.
+        let v = [
+            Vec3::X,
+            Vec3::NEG_X,
+            Vec3::Y,
+            Vec3::NEG_Y,
+            Vec3::Z,
+            Vec3::NEG_Z,
+        ];
+        let faces = [
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ];
+        for _ in 0..20_000 {
+            let o = (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5) * 0.5;
+            // Aim at vertices and edge points as often as at random directions.
+            let k = (rng.uniform() * 6.0) as usize % 6;
+            let m = (k + 2) % 6;
+            let target = match (rng.uniform() * 3.0) as u32 {
+                0 => v[k],
+                1 => v[k].lerp(v[m], rng.uniform()),
+                _ => Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5,
+            };
+            let ray = Ray::new(o, target - o);
+            if ray.d == Vec3::ZERO {
+                continue;
+            }
+            let hits = faces
+                .iter()
+                .filter(|f| intersect_triangle(&ray, f32::INFINITY, v[f[0]], v[f[1]], v[f[2]]).is_some())
+                .count();
+            assert!(hits >= 1, "ray {ray:?} escaped the closed mesh");
+        }
+    }
+}
