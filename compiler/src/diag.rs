@@ -135,7 +135,10 @@ impl Diagnostics {
     pub fn render(&self, sources: &Sources, color: bool) -> String {
         let config = term::Config::default();
         let mut out = String::new();
-        for d in &self.list {
+        // In file order; messages without a location last.
+        let mut sorted: Vec<&Diagnostic> = self.list.iter().collect();
+        sorted.sort_by_key(|d| d.primary.as_ref().map_or((u32::MAX, u32::MAX), |(s, _)| (s.file.0, s.start)));
+        for d in sorted {
             let cs = to_codespan(d);
             if color {
                 let mut buf = term::termcolor::Buffer::ansi();
@@ -217,23 +220,38 @@ pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
     candidates
         .into_iter()
         .map(|c| (levenshtein(&lower, &c.to_ascii_lowercase()), c))
-        .filter(|(d, c)| *d <= (c.len().max(word.len()) / 3).max(1) || c.eq_ignore_ascii_case(word))
+        .filter(|(d, c)| {
+            let len = c.len().max(word.len());
+            let limit = if len >= 4 { (len / 3).max(2) } else { 1 };
+            *d <= limit
+        })
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c)
 }
 
+/// Edit distance counting a swap of two neighbours as one edit (optimal
+/// string alignment), so `widht` is one edit from `width`.
 fn levenshtein(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != *cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
     }
-    prev[b.len()]
+    for j in 0..=b.len() {
+        d[0][j] = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut v = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = v;
+        }
+    }
+    d[a.len()][b.len()]
 }
 
 #[cfg(test)]
@@ -246,6 +264,8 @@ mod tests {
         assert_eq!(nearest("attenutation", ["attenuation", "power"]), Some("attenuation"));
         assert_eq!(nearest("Camera", ["camera", "light"]), Some("camera"));
         assert_eq!(nearest("zzzz", ["camera", "light"]), None);
+        assert_eq!(nearest("widht", ["width", "height"]), Some("width"));
+        assert_eq!(nearest("lite", ["camera", "light"]), Some("light"));
     }
 
     #[test]

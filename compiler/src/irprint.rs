@@ -1,6 +1,6 @@
 //! `scenec --emit ir`: the compiled scene in a stable, readable text form
-//! (the subject of the IR snapshots). Numbers are printed with at most 5
-//! significant decimals and `-0` as `0`, so unrelated changes do not churn.
+//! (the subject of the IR snapshots). Numbers are printed in their shortest
+//! round-trip form, with values within 1e-6 of 0 (and `-0`) as `0`.
 
 use crate::bake::{Baked, MatKey};
 use formats::{BsdfNode, ColorSource, Light, Manifest, Material, Renderer, ScalarSource};
@@ -10,10 +10,12 @@ use std::fmt::Write;
 const LIST_TRIANGLES: usize = 16;
 
 pub fn num(x: f32) -> String {
-    let x = if x == 0.0 { 0.0 } else { x };
-    let s = format!("{:.5}", x);
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.into() }
+    // Shortest round-trip form; values within 1e-6 of 0 print as 0.
+    if x.abs() < 1e-6 {
+        "0".into()
+    } else {
+        format!("{x}")
+    }
 }
 
 fn v3(v: [f32; 3]) -> String {

@@ -473,7 +473,6 @@ impl<'e> Resolver<'e, '_> {
         self.diags.push(
             Diagnostic::error(format!("reference cycle: {chain}"))
                 .at(at, "refers back to an element that contains it")
-                .note(format!("cycle: {chain}"))
                 .help("an element cannot contain itself; break the cycle by removing one `ref`")
                 .note(format!("in {path}")),
         );

@@ -150,7 +150,7 @@ impl<'e> Attrs<'e> {
 
     fn err(&self, diags: &mut Diagnostics, a: &Attr, msg: String, help: &str) {
         let mut d = Diagnostic::error(format!("invalid `{}` on `<{}>`: {msg}", a.name, self.el.name))
-            .at(a.value_span, msg.clone());
+            .at(a.value_span, "invalid value");
         if !help.is_empty() {
             d = d.help(help.to_string());
         }

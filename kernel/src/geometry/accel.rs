@@ -1,0 +1,339 @@
+//! Intersectors: closest hit and any hit over the blob's triangles.
+//!
+//! [`LinearIntersector`] tests every triangle; [`BvhIntersector`] traverses
+//! the compiler's binary BVH (depth-first nodes: the left child follows its
+//! parent, `index` is the right child; leaves hold `count` triangles from
+//! `index`). Both return the same closest hit: the smallest `t`, ties broken
+//! by the lowest triangle index. [`Accel`] picks one from the manifest; the
+//! renderers are generic over [`Intersector`] so that a wider BVH can slot in.
+
+use super::{gamma, intersect_triangle, Ray};
+use formats::{BvhNode, Triangle};
+use glam::Vec3;
+
+/// The closest intersection found along a ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub t: f32,
+    /// Barycentrics of the hit point on the triangle.
+    pub b: [f32; 3],
+    /// Index into the blob's triangles.
+    pub tri: u32,
+}
+
+/// Something that can answer ray queries over the scene's triangles.
+pub trait Intersector: Sync {
+    /// The closest hit with `t` in `(0, t_max]`, ties broken by the lowest
+    /// triangle index.
+    fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit>;
+    /// Whether anything is hit with `t` in `(0, t_max]` (shadow rays); stops
+    /// at the first hit.
+    fn any_hit(&self, ray: &Ray, t_max: f32) -> bool;
+}
+
+#[inline]
+fn vertices(t: &Triangle) -> (Vec3, Vec3, Vec3) {
+    (Vec3::from_array(t.v[0]), Vec3::from_array(t.v[1]), Vec3::from_array(t.v[2]))
+}
+
+#[inline]
+fn test(ray: &Ray, t_max: f32, tri: &Triangle) -> Option<super::TriHit> {
+    let (a, b, c) = vertices(tri);
+    intersect_triangle(ray, t_max, a, b, c)
+}
+
+/// Tests every triangle, in index order.
+#[derive(Clone, Copy, Debug)]
+pub struct LinearIntersector<'a> {
+    pub triangles: &'a [Triangle],
+}
+
+impl Intersector for LinearIntersector<'_> {
+    fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        let mut limit = t_max;
+        for (i, tri) in self.triangles.iter().enumerate() {
+            if let Some(h) = test(ray, limit, tri) {
+                // Strictly closer only: an equal t keeps the lower index.
+                if best.map_or(true, |b| h.t < b.t) {
+                    best = Some(Hit { t: h.t, b: h.b, tri: i as u32 });
+                    limit = h.t;
+                }
+            }
+        }
+        best
+    }
+
+    fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
+        self.triangles.iter().any(|tri| test(ray, t_max, tri).is_some())
+    }
+}
+
+/// Traversal stack depth; a deeper (crafted) BVH falls back to the linear
+/// test for that ray rather than failing.
+const STACK: usize = 64;
+
+/// Traverses the compiler's binary BVH.
+#[derive(Clone, Copy, Debug)]
+pub struct BvhIntersector<'a> {
+    pub triangles: &'a [Triangle],
+    pub nodes: &'a [BvhNode],
+}
+
+/// A ray prepared for slab tests.
+struct SlabRay {
+    o: Vec3,
+    inv_d: Vec3,
+}
+
+impl SlabRay {
+    fn new(ray: &Ray) -> SlabRay {
+        SlabRay { o: ray.o, inv_d: ray.d.recip() }
+    }
+
+    /// pbrt-v4's robust slab test: the entry distance if the box is hit
+    /// within `[0, t_max]`. Far distances are scaled by `1 + 2 gamma(3)` so
+    /// that rounding never culls a box the ray touches.
+    #[inline]
+    fn enter(&self, node: &BvhNode, t_max: f32) -> Option<f32> {
+        let mut t0 = 0.0f32;
+        let mut t1 = t_max;
+        for i in 0..3 {
+            let mut near = (node.min[i] - self.o[i]) * self.inv_d[i];
+            let mut far = (node.max[i] - self.o[i]) * self.inv_d[i];
+            if near > far {
+                std::mem::swap(&mut near, &mut far);
+            }
+            far *= 1.0 + 2.0 * gamma(3);
+            // NaN (origin on a slab plane of an axis the ray does not move
+            // along) leaves the interval unchanged: conservative.
+            t0 = if near > t0 { near } else { t0 };
+            t1 = if far < t1 { far } else { t1 };
+            if t0 > t1 {
+                return None;
+            }
+        }
+        Some(t0)
+    }
+}
+
+impl BvhIntersector<'_> {
+    fn linear(&self) -> LinearIntersector<'_> {
+        LinearIntersector { triangles: self.triangles }
+    }
+}
+
+impl Intersector for BvhIntersector<'_> {
+    fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        let nodes = self.nodes;
+        let slab = SlabRay::new(ray);
+        if nodes.is_empty() || slab.enter(&nodes[0], t_max).is_none() {
+            return None;
+        }
+        let mut best: Option<Hit> = None;
+        let mut limit = t_max;
+        let mut stack = [(0u32, 0f32); STACK];
+        let mut sp = 0usize;
+        let mut cur = 0usize;
+        loop {
+            let node = &nodes[cur];
+            let mut next = None;
+            if node.count > 0 {
+                let first = node.index as usize;
+                for i in first..first + node.count as usize {
+                    if let Some(h) = test(ray, limit, &self.triangles[i]) {
+                        let better = best.map_or(true, |b| h.t < b.t || (h.t == b.t && (i as u32) < b.tri));
+                        if better {
+                            best = Some(Hit { t: h.t, b: h.b, tri: i as u32 });
+                            limit = h.t;
+                        }
+                    }
+                }
+            } else {
+                let (l, r) = (cur + 1, node.index as usize);
+                let tl = slab.enter(&nodes[l], limit);
+                let tr = slab.enter(&nodes[r], limit);
+                next = match (tl, tr) {
+                    (Some(a), Some(b)) => {
+                        let (near, far, t_far) = if b < a { (r, l, a) } else { (l, r, b) };
+                        if sp == STACK {
+                            return self.linear().closest_hit(ray, t_max);
+                        }
+                        stack[sp] = (far as u32, t_far);
+                        sp += 1;
+                        Some(near)
+                    }
+                    (Some(_), None) => Some(l),
+                    (None, Some(_)) => Some(r),
+                    (None, None) => None,
+                };
+            }
+            if next.is_none() {
+                while sp > 0 {
+                    sp -= 1;
+                    let (n, t_enter) = stack[sp];
+                    if t_enter <= limit {
+                        next = Some(n as usize);
+                        break;
+                    }
+                }
+            }
+            match next {
+                Some(n) => cur = n,
+                None => return best,
+            }
+        }
+    }
+
+    fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
+        let nodes = self.nodes;
+        let slab = SlabRay::new(ray);
+        if nodes.is_empty() {
+            return false;
+        }
+        let mut stack = [0u32; STACK];
+        let mut sp = 0usize;
+        let mut cur = 0usize;
+        loop {
+            let node = &nodes[cur];
+            if slab.enter(node, t_max).is_some() {
+                if node.count > 0 {
+                    let first = node.index as usize;
+                    let tris = &self.triangles[first..first + node.count as usize];
+                    if tris.iter().any(|tri| test(ray, t_max, tri).is_some()) {
+                        return true;
+                    }
+                } else {
+                    if sp == STACK {
+                        return self.linear().any_hit(ray, t_max);
+                    }
+                    stack[sp] = node.index;
+                    sp += 1;
+                    cur += 1;
+                    continue;
+                }
+            }
+            if sp == 0 {
+                return false;
+            }
+            sp -= 1;
+            cur = stack[sp] as usize;
+        }
+    }
+}
+
+/// The intersector a blob asks for.
+#[derive(Clone, Copy, Debug)]
+pub enum Accel<'a> {
+    Linear(LinearIntersector<'a>),
+    Bvh(BvhIntersector<'a>),
+}
+
+impl<'a> Accel<'a> {
+    /// The BVH when the blob has one, else the linear intersector.
+    pub fn new(blob: &formats::Blob<'a>) -> Accel<'a> {
+        if blob.bvh_nodes.is_empty() {
+            Accel::Linear(LinearIntersector { triangles: blob.triangles })
+        } else {
+            Accel::Bvh(BvhIntersector { triangles: blob.triangles, nodes: blob.bvh_nodes })
+        }
+    }
+
+    /// `linear` or `bvh`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Accel::Linear(_) => "linear",
+            Accel::Bvh(_) => "bvh",
+        }
+    }
+}
+
+impl Intersector for Accel<'_> {
+    fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        match self {
+            Accel::Linear(i) => i.closest_hit(ray, t_max),
+            Accel::Bvh(i) => i.closest_hit(ray, t_max),
+        }
+    }
+
+    fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
+        match self {
+            Accel::Linear(i) => i.any_hit(ray, t_max),
+            Accel::Bvh(i) => i.any_hit(ray, t_max),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+    use crate::testutil::build_bvh;
+
+    fn random_soup(rng: &mut Rng, n: usize) -> Vec<Triangle> {
+        (0..n)
+            .map(|_| {
+                let c = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 10.0;
+                let mut v = [[0.0; 3]; 3];
+                for p in &mut v {
+                    *p = (c + Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5).to_array();
+                }
+                Triangle { v }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn closest_hit_prefers_the_nearer_and_then_the_lower_index() {
+        let quad = |z: f32| Triangle { v: [[-1.0, -1.0, z], [1.0, -1.0, z], [0.0, 1.0, z]] };
+        // Triangles 1 and 2 coincide; 0 is farther.
+        let tris = [quad(-5.0), quad(-2.0), quad(-2.0)];
+        let lin = LinearIntersector { triangles: &tris };
+        let ray = Ray::new(Vec3::ZERO, Vec3::NEG_Z);
+        let h = lin.closest_hit(&ray, f32::INFINITY).unwrap();
+        assert_eq!(h.tri, 1);
+        assert!((h.t - 2.0).abs() < 1e-6);
+        assert!(lin.any_hit(&ray, 3.0));
+        assert!(!lin.any_hit(&ray, 1.5));
+        assert!(lin.closest_hit(&ray, 1.5).is_none());
+        let (reordered, nodes) = build_bvh(&tris);
+        // The test builder keeps triangle order, so indices agree.
+        assert_eq!(reordered, tris);
+        let bvh = BvhIntersector { triangles: &reordered, nodes: &nodes };
+        assert_eq!(bvh.closest_hit(&ray, f32::INFINITY).unwrap().tri, 1);
+    }
+
+    #[test]
+    fn bvh_agrees_with_linear() {
+        let mut rng = Rng::new(1, 2);
+        let tris = random_soup(&mut rng, 300);
+        let (tris, nodes) = build_bvh(&tris);
+        assert!(nodes.len() > 1);
+        let lin = LinearIntersector { triangles: &tris };
+        let bvh = BvhIntersector { triangles: &tris, nodes: &nodes };
+        let mut hits = 0;
+        for _ in 0..3000 {
+            let o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 14.0 - 2.0;
+            let d = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5;
+            let ray = Ray::new(o, d);
+            let t_max = if rng.uniform() < 0.3 { rng.uniform() * 10.0 } else { f32::INFINITY };
+            let a = lin.closest_hit(&ray, t_max);
+            let b = bvh.closest_hit(&ray, t_max);
+            assert_eq!(a, b, "ray {ray:?}");
+            assert_eq!(lin.any_hit(&ray, t_max), bvh.any_hit(&ray, t_max));
+            hits += a.is_some() as u32;
+        }
+        assert!(hits > 100, "only {hits} hits: the test is too weak");
+    }
+
+    #[test]
+    fn axis_aligned_rays_through_box_faces() {
+        // Rays with zero direction components, starting exactly on slab planes.
+        let tris = [Triangle { v: [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] }];
+        let (tris, nodes) = build_bvh(&tris);
+        let bvh = BvhIntersector { triangles: &tris, nodes: &nodes };
+        let ray = Ray::new(Vec3::new(0.0, 0.25, 1.0), Vec3::NEG_Z);
+        let lin = LinearIntersector { triangles: &tris };
+        assert_eq!(bvh.closest_hit(&ray, f32::INFINITY), lin.closest_hit(&ray, f32::INFINITY));
+    }
+}

@@ -1,0 +1,163 @@
+//! Random numbers and the small sampling routines the renderers need.
+//!
+//! Every (seed, pixel, sample) triple gets its own PCG32 stream
+//! ([`Rng::for_sample`]), so an image does not depend on how pixels are
+//! spread over threads.
+
+use glam::Vec3;
+
+/// A PCG32 generator (O'Neill 2014; pbrt-v4's `RNG`).
+#[derive(Clone, Debug)]
+pub struct Rng {
+    state: u64,
+    inc: u64,
+}
+
+const PCG_MULT: u64 = 0x5851_f42d_4c95_7f2d;
+
+/// splitmix64's finaliser: a bijective 64-bit mix.
+pub fn mix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+impl Rng {
+    /// The generator of stream `sequence` started at `offset` (pbrt-v4's
+    /// `SetSequence`).
+    pub fn new(sequence: u64, offset: u64) -> Rng {
+        let mut rng = Rng { state: 0, inc: (sequence << 1) | 1 };
+        rng.next_u32();
+        rng.state = rng.state.wrapping_add(offset);
+        rng.next_u32();
+        rng
+    }
+
+    /// The stream for one sample of one pixel (`pixel = y * width + x`).
+    pub fn for_sample(seed: u64, pixel: u64, sample: u32) -> Rng {
+        let key = mix64(mix64(seed) ^ pixel);
+        Rng::new(key, mix64(key ^ ((sample as u64) << 32 | 0x5eed)))
+    }
+
+    pub fn next_u32(&mut self) -> u32 {
+        let old = self.state;
+        self.state = old.wrapping_mul(PCG_MULT).wrapping_add(self.inc);
+        let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
+        let rot = (old >> 59) as u32;
+        xorshifted.rotate_right(rot)
+    }
+
+    /// A uniform float in `[0, 1)`.
+    pub fn uniform(&mut self) -> f32 {
+        (self.next_u32() >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+    }
+
+    /// Two uniform floats in `[0, 1)`.
+    pub fn uniform2(&mut self) -> [f32; 2] {
+        [self.uniform(), self.uniform()]
+    }
+}
+
+/// Uniform barycentrics on a triangle from `u` in `[0,1)^2` (pbrt-v4's
+/// `SampleUniformTriangle`, which keeps strata).
+pub fn sample_uniform_triangle(u: [f32; 2]) -> [f32; 3] {
+    let (b0, b1) = if u[0] < u[1] {
+        let b0 = u[0] / 2.0;
+        (b0, u[1] - b0)
+    } else {
+        let b1 = u[1] / 2.0;
+        (u[0] - b1, b1)
+    };
+    [b0, b1, 1.0 - b0 - b1]
+}
+
+/// A uniform direction on the unit sphere.
+pub fn sample_uniform_sphere(u0: f32, u1: f32) -> Vec3 {
+    let z = 1.0 - 2.0 * u0;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = 2.0 * std::f32::consts::PI * u1;
+    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+}
+
+/// Picks an entry of a cumulative distribution (non-decreasing, last entry
+/// 1): the first `i` with `u < cdf(i)`, and its probability
+/// `cdf(i) - cdf(i - 1)`. `None` for an empty table.
+pub fn sample_cdf(len: usize, cdf: impl Fn(usize) -> f32, u: f32) -> Option<(usize, f32)> {
+    if len == 0 {
+        return None;
+    }
+    // Binary search for the first entry above u.
+    let (mut lo, mut hi) = (0usize, len - 1);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if u < cdf(mid) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    let prev = if lo == 0 { 0.0 } else { cdf(lo - 1) };
+    Some((lo, cdf(lo) - prev))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streams_are_deterministic_and_distinct() {
+        let a: Vec<u32> = (0..4).map(|_| Rng::for_sample(1, 2, 3).next_u32()).collect();
+        assert!(a.windows(2).all(|w| w[0] == w[1]));
+        let mut x = Rng::for_sample(1, 2, 3);
+        let mut y = Rng::for_sample(1, 3, 3);
+        let mut z = Rng::for_sample(2, 2, 3);
+        let mut w = Rng::for_sample(1, 2, 4);
+        let xs: Vec<u32> = (0..8).map(|_| x.next_u32()).collect();
+        for other in [&mut y, &mut z, &mut w] {
+            let os: Vec<u32> = (0..8).map(|_| other.next_u32()).collect();
+            assert_ne!(xs, os);
+        }
+    }
+
+    #[test]
+    fn uniform_is_in_unit_interval_with_the_right_mean() {
+        let mut r = Rng::new(3, 4);
+        let n = 100_000;
+        let mut sum = 0.0f64;
+        for _ in 0..n {
+            let u = r.uniform();
+            assert!((0.0..1.0).contains(&u));
+            sum += u as f64;
+        }
+        assert!((sum / n as f64 - 0.5).abs() < 0.01);
+    }
+
+    #[test]
+    fn triangle_samples_are_barycentric() {
+        let mut r = Rng::new(0, 0);
+        let mut mean = [0.0f64; 3];
+        for _ in 0..30_000 {
+            let b = sample_uniform_triangle(r.uniform2());
+            assert!(b.iter().all(|x| (0.0..=1.0).contains(x)));
+            assert!((b.iter().sum::<f32>() - 1.0).abs() < 1e-6);
+            for i in 0..3 {
+                mean[i] += b[i] as f64 / 30_000.0;
+            }
+        }
+        // Uniform on the triangle: every barycentric has mean 1/3.
+        assert!(mean.iter().all(|m| (m - 1.0 / 3.0).abs() < 0.01), "{mean:?}");
+    }
+
+    #[test]
+    fn cdf_sampling_picks_by_probability() {
+        let cdf = [0.25f32, 0.25, 1.0];
+        let pick = |u| sample_cdf(3, |i| cdf[i], u).unwrap();
+        assert_eq!(pick(0.0), (0, 0.25));
+        assert_eq!(pick(0.2499), (0, 0.25));
+        // The zero-probability entry 1 is never chosen.
+        assert_eq!(pick(0.25), (2, 0.75));
+        assert_eq!(pick(0.999_999), (2, 0.75));
+        assert!(sample_cdf(0, |_| 1.0, 0.5).is_none());
+    }
+}
