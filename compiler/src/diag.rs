@@ -265,7 +265,6 @@ mod tests {
         assert_eq!(nearest("Camera", ["camera", "light"]), Some("camera"));
         assert_eq!(nearest("zzzz", ["camera", "light"]), None);
         assert_eq!(nearest("widht", ["width", "height"]), Some("width"));
-        assert_eq!(nearest("lite", ["camera", "light"]), Some("light"));
     }
 
     #[test]

@@ -234,7 +234,8 @@ fn ear_clip(p: &[DVec2], scale: f64) -> Result<Vec<[usize; 3]>, PolygonError> {
         // (it bounds no area), then try again.
         let mut k = cur;
         let mut dropped = false;
-        for _ in 0..remaining {
+        let lap = remaining;
+        for _ in 0..lap {
             let (ka, kc) = (prev[k], next[k]);
             let (qa, qb, qc) = (pt(ka), pt(k), pt(kc));
             if turn(qa, qb, qc) == 0 && (qa - qb).dot(qc - qb) < 0.0 {
@@ -277,7 +278,10 @@ mod tests {
         let normal = newell_normal(points, DVec3::ZERO);
         let mut area = 0.0;
         for &t in tris {
-            assert!(t.iter().all(|&i| i < points.len()), "index out of range: {t:?}");
+            assert!(
+                t.iter().all(|&i| i < points.len()),
+                "index out of range: {t:?}"
+            );
             let tn = tri_normal(points, t);
             assert!(
                 tn.dot(normal) > 0.0,
@@ -356,7 +360,10 @@ mod tests {
         assert_eq!(tris.len(), 6);
         assert!((check(&p, &tris) - 1.0).abs() < 1e-12);
         for &t in &tris {
-            assert!(tri_normal(&p, t).length() > 1e-9, "zero-area triangle {t:?}");
+            assert!(
+                tri_normal(&p, t).length() > 1e-9,
+                "zero-area triangle {t:?}"
+            );
         }
         let mut used = vec![false; p.len()];
         tris.iter().flatten().for_each(|&i| used[i] = true);

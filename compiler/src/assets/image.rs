@@ -134,10 +134,7 @@ pub fn decode_texture(bytes: &[u8], path: &Path, usage: Usage) -> Result<Texture
 
     let texels = to_linear_rgba(&image, usage)
         .ok_or_else(|| AssetError::image(path, "is too large for the available memory"))?;
-    if texels
-        .par_iter()
-        .any(|t| t.iter().any(|c| !c.is_finite()))
-    {
+    if texels.par_iter().any(|t| t.iter().any(|c| !c.is_finite())) {
         return Err(AssetError::image(
             path,
             "has texels that are not finite (NaN or infinity)",
@@ -223,9 +220,9 @@ fn to_linear_rgba(image: &DynamicImage, usage: Usage) -> Option<Vec<[f32; 4]>> {
             let l = u8c(p[0]);
             [l, l, l, a8(p[1])]
         }),
-        DynamicImage::ImageRgb8(b) => flip_map::<3, _>(b.as_raw(), w, h, |p| {
-            [u8c(p[0]), u8c(p[1]), u8c(p[2]), 1.0]
-        }),
+        DynamicImage::ImageRgb8(b) => {
+            flip_map::<3, _>(b.as_raw(), w, h, |p| [u8c(p[0]), u8c(p[1]), u8c(p[2]), 1.0])
+        }
         DynamicImage::ImageRgba8(b) => flip_map::<4, _>(b.as_raw(), w, h, |p| {
             [u8c(p[0]), u8c(p[1]), u8c(p[2]), a8(p[3])]
         }),
@@ -342,7 +339,10 @@ mod tests {
         let dir = temp();
         let t = load_texture(&two_by_two(&dir), Usage::Data).unwrap();
         let grey = t.texel(1, 0).unwrap();
-        assert_eq!(grey, [128.0 / 255.0, 128.0 / 255.0, 128.0 / 255.0, 64.0 / 255.0]);
+        assert_eq!(
+            grey,
+            [128.0 / 255.0, 128.0 / 255.0, 128.0 / 255.0, 64.0 / 255.0]
+        );
         assert_eq!(t.texel(0, 1), Some([1.0, 0.0, 0.0, 1.0]));
     }
 
@@ -498,7 +498,11 @@ mod tests {
         for &b in data {
             crc ^= u32::from(b);
             for _ in 0..8 {
-                crc = if crc & 1 != 0 { (crc >> 1) ^ 0xedb8_8320 } else { crc >> 1 };
+                crc = if crc & 1 != 0 {
+                    (crc >> 1) ^ 0xedb8_8320
+                } else {
+                    crc >> 1
+                };
             }
         }
         !crc
@@ -506,8 +510,8 @@ mod tests {
 
     #[test]
     fn oversized_images_are_refused_before_decoding() {
-        let e = decode_texture(&png_header(20000, 100), Path::new("x.png"), Usage::Albedo)
-            .unwrap_err();
+        let e =
+            decode_texture(&png_header(20000, 100), Path::new("x.png"), Usage::Albedo).unwrap_err();
         assert_eq!(
             e,
             AssetError::TooLarge {
@@ -520,9 +524,18 @@ mod tests {
             e.to_string(),
             "image `x.png` is 20000 x 100, larger than the 16384 x 16384 limit"
         );
-        let e = decode_texture(&png_header(16, 1 << 30), Path::new("y.png"), Usage::Data)
-            .unwrap_err();
-        assert!(matches!(e, AssetError::TooLarge { height: 1073741824, .. }), "{e}");
+        let e =
+            decode_texture(&png_header(16, 1 << 30), Path::new("y.png"), Usage::Data).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                AssetError::TooLarge {
+                    height: 1073741824,
+                    ..
+                }
+            ),
+            "{e}"
+        );
         // At the limit the header is accepted, and the missing pixel data is
         // reported as corruption (without allocating the image first).
         let e = decode_texture(&png_header(16384, 1), Path::new("z.png"), Usage::Data)

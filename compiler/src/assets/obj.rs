@@ -57,7 +57,10 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh, AssetError> {
 pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<ObjMesh, AssetError> {
     let text = std::str::from_utf8(bytes).map_err(|e| {
         let line = line_of_offset(bytes, e.valid_up_to());
-        AssetError::obj(path, format!("line {line}: the file is not valid UTF-8 text"))
+        AssetError::obj(
+            path,
+            format!("line {line}: the file is not valid UTF-8 text"),
+        )
     })?;
     // A byte-order mark would otherwise hide the first line's keyword.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -69,7 +72,6 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<ObjMesh, AssetError> {
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let mut reader = Cursor::new(text.as_bytes());
     // The material loader is never asked to open anything: materials are
@@ -144,11 +146,9 @@ fn scan_faces(text: &str, path: &Path) -> Result<Scan, AssetError> {
             Some("v") => counts[0] += 1,
             Some("vt") => counts[1] += 1,
             Some("vn") => counts[2] += 1,
-            Some("o") | Some("g") => {
-                if faces_in_model {
-                    check_pending(&mut pending, &counts)?;
-                    faces_in_model = false;
-                }
+            Some("o") | Some("g") if faces_in_model => {
+                check_pending(&mut pending, &counts)?;
+                faces_in_model = false;
             }
             Some("f") | Some("l") => {
                 face_no += 1;
@@ -280,7 +280,10 @@ fn flatten(models: Vec<tobj::Model>, flags: &[u8], path: &Path) -> Result<ObjMes
             mesh.normals.len() - base[2],
         ];
         if m.indices.len() % 3 != 0 {
-            return Err(AssetError::obj(path, "the OBJ reader produced a partial triangle"));
+            return Err(AssetError::obj(
+                path,
+                "the OBJ reader produced a partial triangle",
+            ));
         }
 
         // Maps a model-local triple to a global one, or says which is bad.
@@ -355,7 +358,10 @@ fn check_finite<const N: usize>(
         None => Ok(()),
         Some(i) => Err(AssetError::obj(
             path,
-            format!("{what} {} of the mesh is not finite (NaN or infinity)", i + 1),
+            format!(
+                "{what} {} of the mesh is not finite (NaN or infinity)",
+                i + 1
+            ),
         )),
     }
 }
@@ -392,7 +398,7 @@ fn describe_tobj_error(text: &str, err: tobj::LoadError) -> String {
             "vn" => !floats_ok(words, 3),
             _ => line
                 .split_once(' ')
-                .map_or(true, |(_, rest)| rest.trim().is_empty()),
+                .is_none_or(|(_, rest)| rest.trim().is_empty()),
         };
         if bad {
             return format!("line {}: {err}: `{}`", i + 1, line.trim());
@@ -569,15 +575,25 @@ mod tests {
              (the file defines 3 positions)"
         );
         let e = err_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//2\n");
-        assert!(e.contains("line 5, face 1: normal index 2 is out of range"), "{e}");
+        assert!(
+            e.contains("line 5, face 1: normal index 2 is out of range"),
+            "{e}"
+        );
         let e = err_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/1 3/1\n");
-        assert!(e.contains("texture coordinate index 1 is out of range"), "{e}");
+        assert!(
+            e.contains("texture coordinate index 1 is out of range"),
+            "{e}"
+        );
         let e = err_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n");
-        assert!(e.contains("line 4, face 1: relative position index -4"), "{e}");
+        assert!(
+            e.contains("line 4, face 1: relative position index -4"),
+            "{e}"
+        );
         let e = err_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n");
         assert!(e.contains("index 0 is invalid"), "{e}");
         // Indices whose arithmetic would overflow inside tobj.
-        let e = err_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//6148914691236517206 2//1 3//1\n");
+        let e =
+            err_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//6148914691236517206 2//1 3//1\n");
         assert!(e.contains("normal index"), "{e}");
         let e = err_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/-9223372036854775807 2/1 3/1\n");
         assert!(e.contains("relative texture coordinate index"), "{e}");
@@ -612,20 +628,41 @@ mod tests {
         let e = load_text("v 0 0 0\nusemtl\n").unwrap_err().to_string();
         assert!(e.contains("line 2: material parse error"), "{e}");
         let bytes = b"v 0 0 0\nv 1 0 \xff\n";
-        let e = parse_obj(bytes, Path::new("bin.obj")).unwrap_err().to_string();
+        let e = parse_obj(bytes, Path::new("bin.obj"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line 2: the file is not valid UTF-8"), "{e}");
     }
 
     #[test]
     fn garbage_never_panics() {
         let samples = [
-            "f", "f 1", "f -1 -1 -1", "v", "v 1 2", "vn", "vt", "f 1/ 2/ 3/", "f ///",
-            "v 1 2 3 4 5", "v 1 2 3 4 5 6 7", "o", "g", "usemtl", "mtllib", "f 1 2 3 4 5 6 7",
-            "v 1 2 3\nf 1 1 1", "vt 1\nf 1/1 1/1 1/1", "\u{0}\u{1}", "f 99999999999999999999 1 2",
+            "f",
+            "f 1",
+            "f -1 -1 -1",
+            "v",
+            "v 1 2",
+            "vn",
+            "vt",
+            "f 1/ 2/ 3/",
+            "f ///",
+            "v 1 2 3 4 5",
+            "v 1 2 3 4 5 6 7",
+            "o",
+            "g",
+            "usemtl",
+            "mtllib",
+            "f 1 2 3 4 5 6 7",
+            "v 1 2 3\nf 1 1 1",
+            "vt 1\nf 1/1 1/1 1/1",
+            "\u{0}\u{1}",
+            "f 99999999999999999999 1 2",
         ];
         for s in samples {
             let _ = load_text(s);
-            let _ = load_text(&format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n{s}\n"));
+            let _ = load_text(&format!(
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n{s}\n"
+            ));
         }
     }
 }

@@ -1,0 +1,51 @@
+//! The `scenec` command line: exit codes, atomic output, help.
+
+use std::process::Command;
+
+fn scenec() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_scenec"))
+}
+
+#[test]
+fn a_failed_compile_writes_nothing_and_keeps_the_old_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("bad.xml");
+    std::fs::write(&scene, "<scene><camera fov=\"nan\"/></scene>").unwrap();
+    let out = dir.path().join("bad.bin");
+    std::fs::write(&out, b"old").unwrap();
+    let r = scenec().arg(&scene).arg("-o").arg(&out).output().unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert_eq!(std::fs::read(&out).unwrap(), b"old");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporary file left");
+}
+
+#[test]
+fn exit_codes_are_0_1_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let ok = dir.path().join("ok.xml");
+    std::fs::write(&ok, "<scene/>").unwrap();
+    let r = scenec().arg(&ok).output().unwrap();
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(dir.path().join("ok.bin").exists(), "default output is the scene name with .bin");
+    let r = scenec().arg(dir.path().join("missing.xml")).output().unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("cannot read"));
+    let r = scenec().arg("--no-such-flag").output().unwrap();
+    assert_eq!(r.status.code(), Some(2));
+    let r = scenec().arg("--help").output().unwrap();
+    assert_eq!(r.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&r.stdout).contains("--emit"));
+}
+
+#[test]
+fn emit_ir_prints_the_ir_without_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("s.xml");
+    std::fs::write(&s, "<scene><renderer type=\"pathtracing\" samplesPerPixel=\"4\"/></scene>").unwrap();
+    let r = scenec().arg(&s).args(["--emit", "ir"]).output().unwrap();
+    assert_eq!(r.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&r.stdout).contains("renderer: pathtracing samplesPerPixel=4"));
+    assert!(!dir.path().join("s.bin").exists());
+    let r = scenec().arg(&s).arg("--timings").arg("-o").arg(dir.path().join("x.bin")).output().unwrap();
+    assert!(String::from_utf8_lossy(&r.stderr).contains("resolve"));
+}

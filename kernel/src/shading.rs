@@ -1,0 +1,389 @@
+//! Surfaces and their BSDFs (SEMANTICS §4-6).
+//!
+//! - [`SurfacePoint`]: what a hit means: position with error bound, the
+//!   geometric normal (which decides the side), the interpolated shading
+//!   normal, texture coordinates and their derivatives, all flipped to the
+//!   side the ray arrives from.
+//! - [`Materials`]: each manifest material's flattened BSDF tree turned once
+//!   into a list of leaf lobes, each with the chain of normal/bump maps above
+//!   it (an inner frame transform applies first, then the outer ones).
+//! - [`Bsdf`]: the lobes resolved at one surface point (textures looked up,
+//!   frames perturbed), evaluated as `sum f(wo, wi) max(0, n . wi)`.
+//!
+//! `diffuse`: f = albedo / pi. `phong`: f = albedo (s + 2) / (2 pi)
+//! max(0, cos a)^s with `a` the angle between `wi` and the mirror of `wo`.
+
+pub mod frame;
+pub mod texture;
+
+use crate::geometry::{hit_point, Hit, Ray};
+use formats::{Blob, BsdfNode, ColorSource, ScalarSource, NO_LIGHT, SHADING_HAS_NORMALS, SHADING_HAS_UVS};
+use frame::{coordinate_system, face_forward, normalize_or, Frame};
+use glam::{DVec3, Vec2, Vec3};
+use std::f32::consts::{FRAC_1_PI, PI};
+use texture::Texture;
+
+/// A ray's hit, ready for shading.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfacePoint {
+    pub p: Vec3,
+    /// Conservative per-axis bound on the error of `p`.
+    pub p_err: Vec3,
+    /// Unit geometric normal on the side the ray arrived from.
+    pub ng: Vec3,
+    /// Unit shading normal (interpolated, or `ng`), on the same side.
+    pub ns: Vec3,
+    /// Whether the ray hit the front (CCW) face.
+    pub front: bool,
+    /// Unit direction back toward the ray origin.
+    pub wo: Vec3,
+    pub uv: Vec2,
+    /// The front-side frame (before the flip), which maps are applied to.
+    pub frame: Frame,
+    /// The front-side geometric normal.
+    pub ng_front: Vec3,
+    pub tri: u32,
+    pub material: u32,
+    /// The light this triangle emits for, or [`formats::NO_LIGHT`].
+    pub light: u32,
+}
+
+impl SurfacePoint {
+    /// The shading data of `hit` on the blob's triangle.
+    pub fn new(blob: &Blob, ray: &Ray, hit: &Hit) -> SurfacePoint {
+        let i = hit.tri as usize;
+        let v = blob.triangles[i].v.map(Vec3::from_array);
+        let (p, p_err) = hit_point(hit.b, v[0], v[1], v[2]);
+        // The geometric normal in f64, so that tiny triangles still have one.
+        let dv = v.map(|x| x.as_dvec3());
+        let ng_front = normalize_or((dv[1] - dv[0]).cross(dv[2] - dv[0]).normalize_or_zero().as_vec3(), Vec3::Z);
+        let front = ng_front.dot(ray.d) <= 0.0;
+        let side = if front { 1.0 } else { -1.0 };
+
+        let sh = &blob.shading[i];
+        let b = hit.b;
+        let lerp3 = |a: [[f32; 3]; 3]| b[0] * Vec3::from(a[0]) + b[1] * Vec3::from(a[1]) + b[2] * Vec3::from(a[2]);
+        let ns_front = if sh.flags & SHADING_HAS_NORMALS != 0 {
+            face_forward(normalize_or(lerp3(sh.n), ng_front), ng_front)
+        } else {
+            ng_front
+        };
+        // pbrt's default uvs (0,0), (1,0), (1,1) when the face has none.
+        let uvs = if sh.flags & SHADING_HAS_UVS != 0 {
+            sh.uv.map(Vec2::from_array)
+        } else {
+            [Vec2::ZERO, Vec2::X, Vec2::ONE]
+        };
+        let uv = b[0] * uvs[0] + b[1] * uvs[1] + b[2] * uvs[2];
+        let (dpdu, dpdv) = uv_derivatives(dv, uvs, ng_front);
+        let info = blob.tri_info[i];
+        SurfacePoint {
+            p,
+            p_err,
+            ng: side * ng_front,
+            ns: side * ns_front,
+            front,
+            wo: normalize_or(-ray.d, side * ng_front),
+            uv,
+            frame: Frame { n: ns_front, dpdu, dpdv },
+            ng_front,
+            tri: hit.tri,
+            material: info.material,
+            light: info.light,
+        }
+    }
+
+    /// Whether the hit triangle belongs to an area light.
+    pub fn is_emitter(&self) -> bool {
+        self.light != NO_LIGHT
+    }
+}
+
+/// dp/du and dp/dv of a triangle (pbrt-v4's `Triangle`), or any tangent
+/// basis when the uv mapping is degenerate.
+fn uv_derivatives(p: [DVec3; 3], uv: [Vec2; 3], ng: Vec3) -> (Vec3, Vec3) {
+    let duv02 = (uv[0] - uv[2]).as_dvec2();
+    let duv12 = (uv[1] - uv[2]).as_dvec2();
+    let (dp02, dp12) = (p[0] - p[2], p[1] - p[2]);
+    let det = duv02.x * duv12.y - duv02.y * duv12.x;
+    if det.abs() >= 1e-12 {
+        let inv = 1.0 / det;
+        let dpdu = ((duv12.y * dp02 - duv02.y * dp12) * inv).as_vec3();
+        let dpdv = ((duv02.x * dp12 - duv12.x * dp02) * inv).as_vec3();
+        if dpdu.cross(dpdv).length_squared() > 0.0 && dpdu.is_finite() && dpdv.is_finite() {
+            return (dpdu, dpdv);
+        }
+    }
+    coordinate_system(ng)
+}
+
+/// The kind of one BSDF lobe.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LobeKind {
+    Diffuse,
+    Phong { sharpness: f32 },
+}
+
+/// One lobe resolved at a surface point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lobe {
+    pub kind: LobeKind,
+    pub albedo: Vec3,
+    /// Unit shading normal of this lobe, on the side the ray arrived from.
+    pub n: Vec3,
+}
+
+impl Lobe {
+    /// The BSDF value f(wo, wi) (without the cosine).
+    pub fn f(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        match self.kind {
+            LobeKind::Diffuse => self.albedo * FRAC_1_PI,
+            LobeKind::Phong { sharpness: s } => {
+                let mirror = 2.0 * self.n.dot(wo) * self.n - wo;
+                let cos_a = mirror.dot(wi).max(0.0);
+                self.albedo * ((s + 2.0) / (2.0 * PI) * cos_a.powf(s))
+            }
+        }
+    }
+}
+
+/// The BSDF at one surface point: the sum of its lobes.
+#[derive(Clone, Debug, Default)]
+pub struct Bsdf {
+    pub lobes: Vec<Lobe>,
+}
+
+impl Bsdf {
+    /// `sum over lobes f(wo, wi) max(0, n . wi)`, the reflected radiance per
+    /// unit irradiance arriving perpendicular from `wi`. The caller makes sure
+    /// that `wi` is on the geometric side the ray arrived from.
+    pub fn eval_cos(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        self.lobes.iter().fold(Vec3::ZERO, |acc, l| {
+            let cos = l.n.dot(wi);
+            if cos > 0.0 {
+                acc + l.f(wo, wi) * cos
+            } else {
+                acc
+            }
+        })
+    }
+
+    /// Whether it reflects nothing (empty material or null material).
+    pub fn is_black(&self) -> bool {
+        self.lobes.is_empty()
+    }
+}
+
+/// Why a material cannot be used.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum MaterialError {
+    #[error("material `{0}` unfolds into more than {MAX_LEAVES} lobes")]
+    TooComplex(String),
+}
+
+/// Upper bound on the lobes of one material once shared subtrees are unfolded.
+pub const MAX_LEAVES: usize = 1024;
+
+/// One leaf of a material tree with the frame transforms above it.
+#[derive(Clone, Debug, PartialEq)]
+struct LeafPath {
+    leaf: u32,
+    /// Map nodes from the innermost (applied first) to the outermost.
+    maps: Vec<u32>,
+}
+
+/// Every material's tree unfolded into leaf paths, once per render.
+#[derive(Clone, Debug)]
+pub struct Materials<'a> {
+    blob: &'a Blob<'a>,
+    paths: Vec<Vec<LeafPath>>,
+    textures: Vec<Texture<'a>>,
+}
+
+impl<'a> Materials<'a> {
+    pub fn new(blob: &'a Blob<'a>) -> Result<Materials<'a>, MaterialError> {
+        let paths = blob.manifest.materials.iter().map(unfold).collect::<Result<_, _>>()?;
+        let textures = blob.manifest.textures.iter().map(|d| Texture::new(d, blob.texels)).collect();
+        Ok(Materials { blob, paths, textures })
+    }
+
+    /// The texture with this manifest index (black if out of range).
+    pub fn texture(&self, i: u32) -> Option<&Texture<'a>> {
+        self.textures.get(i as usize)
+    }
+
+    /// Resolves the material of `sp` into `out` (cleared first): textures
+    /// looked up, frame transforms applied, normals flipped to the ray's side.
+    pub fn bsdf(&self, sp: &SurfacePoint, out: &mut Bsdf) {
+        out.lobes.clear();
+        let m = sp.material as usize;
+        let (Some(mat), Some(paths)) = (self.blob.manifest.materials.get(m), self.paths.get(m)) else {
+            return;
+        };
+        let side = if sp.front { 1.0 } else { -1.0 };
+        for path in paths {
+            let mut frame = sp.frame;
+            for &mi in &path.maps {
+                frame = match &mat.nodes[mi as usize] {
+                    BsdfNode::NormalMap { texture, .. } => match self.texture(*texture) {
+                        Some(t) => frame::normal_map(frame, t, sp.uv, sp.ng_front),
+                        None => frame,
+                    },
+                    BsdfNode::BumpMap { texture, scale, channel, .. } => match self.texture(*texture) {
+                        Some(t) => frame::bump_map(frame, t, *scale, *channel, sp.uv, sp.ng_front),
+                        None => frame,
+                    },
+                    _ => frame,
+                };
+            }
+            let n = side * frame.n;
+            let lobe = match &mat.nodes[path.leaf as usize] {
+                BsdfNode::Diffuse { albedo } => Lobe { kind: LobeKind::Diffuse, albedo: self.color(albedo, sp.uv), n },
+                BsdfNode::Phong { albedo, sharpness } => Lobe {
+                    kind: LobeKind::Phong { sharpness: self.scalar(sharpness, sp.uv) },
+                    albedo: self.color(albedo, sp.uv),
+                    n,
+                },
+                _ => continue,
+            };
+            if lobe.albedo != Vec3::ZERO {
+                out.lobes.push(lobe);
+            }
+        }
+    }
+
+    fn color(&self, c: &ColorSource, uv: Vec2) -> Vec3 {
+        let v = match c {
+            ColorSource::Const(v) => Vec3::from_array(*v),
+            ColorSource::Texture { texture } => self.texture(*texture).map_or(Vec3::ZERO, |t| t.lookup(uv).truncate()),
+        };
+        if v.is_finite() {
+            v.max(Vec3::ZERO)
+        } else {
+            Vec3::ZERO
+        }
+    }
+
+    fn scalar(&self, s: &ScalarSource, uv: Vec2) -> f32 {
+        let v = match s {
+            ScalarSource::Const(v) => *v,
+            ScalarSource::Texture { texture, channel, scale } => {
+                scale * self.texture(*texture).map_or(0.0, |t| t.lookup(uv)[(*channel as usize).min(3)])
+            }
+        };
+        if v.is_finite() {
+            v.max(0.0)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Unfolds a material tree (children before parents, so indices decrease
+/// going down and the walk terminates) into its leaf paths.
+fn unfold(mat: &formats::Material) -> Result<Vec<LeafPath>, MaterialError> {
+    let too_complex = || MaterialError::TooComplex(mat.name.clone());
+    let mut out = Vec::new();
+    // (node, maps from the outermost down to this node)
+    let mut stack: Vec<(u32, Vec<u32>)> = vec![(mat.root, Vec::new())];
+    let mut visits = 0usize;
+    while let Some((i, maps)) = stack.pop() {
+        visits += 1;
+        if visits > 16 * MAX_LEAVES {
+            return Err(too_complex());
+        }
+        let Some(node) = mat.nodes.get(i as usize) else { continue };
+        match node {
+            BsdfNode::Diffuse { .. } | BsdfNode::Phong { .. } => {
+                if out.len() == MAX_LEAVES {
+                    return Err(too_complex());
+                }
+                // Innermost map first.
+                out.push(LeafPath { leaf: i, maps: maps.iter().rev().copied().collect() });
+            }
+            BsdfNode::Sum(children) => {
+                // Reverse, so that leaves come out in document order.
+                for &c in children.iter().rev() {
+                    if c < i {
+                        stack.push((c, maps.clone()));
+                    }
+                }
+            }
+            BsdfNode::NormalMap { inner, .. } | BsdfNode::BumpMap { inner, .. } => {
+                if *inner < i {
+                    let mut m = maps;
+                    m.push(i);
+                    stack.push((*inner, m));
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use formats::Material;
+
+    fn mat(nodes: Vec<BsdfNode>) -> Material {
+        let root = nodes.len() as u32 - 1;
+        Material { name: "m".into(), nodes, root }
+    }
+
+    fn diffuse(a: f32) -> BsdfNode {
+        BsdfNode::Diffuse { albedo: ColorSource::Const([a; 3]) }
+    }
+
+    #[test]
+    fn unfolds_sums_and_map_chains() {
+        // root = Sum(normal(bump(d0)), d1)
+        let m = mat(vec![
+            diffuse(0.1),
+            diffuse(0.2),
+            BsdfNode::BumpMap { texture: 0, scale: 1.0, channel: 0, inner: 0 },
+            BsdfNode::NormalMap { texture: 0, inner: 2 },
+            BsdfNode::Sum(vec![3, 1]),
+        ]);
+        let paths = unfold(&m).unwrap();
+        assert_eq!(
+            paths,
+            vec![LeafPath { leaf: 0, maps: vec![2, 3] }, LeafPath { leaf: 1, maps: vec![] }]
+        );
+    }
+
+    #[test]
+    fn exponential_sharing_is_rejected_not_hung() {
+        let mut nodes = vec![diffuse(0.5)];
+        for i in 0..64u32 {
+            nodes.push(BsdfNode::Sum(vec![i, i]));
+        }
+        assert!(matches!(unfold(&mat(nodes)), Err(MaterialError::TooComplex(_))));
+    }
+
+    #[test]
+    fn lobes_evaluate_their_formulas() {
+        let n = Vec3::Z;
+        let d = Lobe { kind: LobeKind::Diffuse, albedo: Vec3::splat(0.5), n };
+        let wi = Vec3::new(0.6, 0.0, 0.8);
+        assert!((d.f(n, wi) - Vec3::splat(0.5 / PI)).length() < 1e-7);
+        let bsdf = Bsdf { lobes: vec![d] };
+        assert!((bsdf.eval_cos(n, wi).x - 0.5 / PI * 0.8).abs() < 1e-7);
+        // Light below the shading normal contributes nothing.
+        assert_eq!(bsdf.eval_cos(n, -wi), Vec3::ZERO);
+        // Phong: at the mirror direction cos a = 1; at 60 degrees off, cos a = 1/2.
+        let s = 10.0;
+        let p = Lobe { kind: LobeKind::Phong { sharpness: s }, albedo: Vec3::ONE, n };
+        let wo = Vec3::new(-0.6, 0.0, 0.8);
+        let peak = (s + 2.0) / (2.0 * PI);
+        assert!((p.f(wo, wi).x - peak).abs() < 1e-5);
+        let wi60 = Vec3::new(0.6, 0.0, 0.8).normalize();
+        let r = Vec3::new(0.6, 0.0, 0.8);
+        let off = (r * 0.5 + r.cross(Vec3::Y).normalize() * 0.75f32.sqrt()).normalize();
+        assert!((p.f(wo, off).x - peak * 0.5f32.powf(s)).abs() < 1e-5);
+        assert!(p.f(wo, wi60).x > p.f(wo, off).x);
+        // Sharpness 0 is the diffuse lobe.
+        let p0 = Lobe { kind: LobeKind::Phong { sharpness: 0.0 }, albedo: Vec3::ONE, n };
+        assert!((p0.f(wo, -wo + 2.0 * Vec3::Z).x - 1.0 / PI).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,309 @@
+//! SEMANTICS.md rules, one test each, checked on the compiled blob.
+
+use formats::{AlignedBuf, Blob, BsdfNode, ColorSource, Light, Renderer, Intersector};
+use kiln_tests::{compile_err, compile_ok, compile_text};
+
+const TRI: &str = r#"<triangle><vertex v="0 0 0"/><vertex v="1 0 0"/><vertex v="0 1 0"/></triangle>"#;
+
+fn with_blob<R>(out: &scenec::Output, f: impl FnOnce(&Blob) -> R) -> R {
+    let buf = AlignedBuf::new(&out.blob);
+    let blob = Blob::parse(buf.as_bytes()).expect("the compiler writes valid blobs");
+    f(&blob)
+}
+
+fn close(a: [f32; 3], b: [f32; 3]) -> bool {
+    a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-5)
+}
+
+#[test]
+fn transformation_children_multiply_left_to_right() {
+    // Rz(90) * T(1,0,0): the translation acts first, then the rotation.
+    let xml = format!(
+        r#"<scene><triangleMesh><transformation><rotationZ angle="90"/><translation offset="1 0 0"/></transformation>{TRI}</triangleMesh></scene>"#
+    );
+    let (_, out) = compile_ok(&xml);
+    with_blob(&out, |b| {
+        assert!(close(b.triangles[0].v[0], [0.0, 1.0, 0.0]), "{:?}", b.triangles[0]);
+        assert!(close(b.triangles[0].v[1], [0.0, 2.0, 0.0]));
+    });
+}
+
+#[test]
+fn transformations_anywhere_among_children_apply_to_all_geometry() {
+    let xml = format!(
+        r#"<scene><triangleMesh>{TRI}<transformation><translation offset="0 0 5"/></transformation><transformation><scale scale="2"/></transformation></triangleMesh></scene>"#
+    );
+    let (_, out) = compile_ok(&xml);
+    // T * S: scale first, then translate.
+    with_blob(&out, |b| assert!(close(b.triangles[0].v[1], [2.0, 0.0, 5.0])));
+}
+
+#[test]
+fn world_is_parent_times_local() {
+    let xml = format!(
+        r#"<scene><sceneGraphNode><transformation><translation offset="10 0 0"/></transformation>
+           <triangleMesh><transformation><scale scale="3"/></transformation>{TRI}</triangleMesh></sceneGraphNode></scene>"#
+    );
+    let (_, out) = compile_ok(&xml);
+    with_blob(&out, |b| assert!(close(b.triangles[0].v[1], [13.0, 0.0, 0.0])));
+}
+
+#[test]
+fn rotations_are_right_handed_in_degrees() {
+    for (op, expect) in [
+        (r#"<rotationX angle="90"/>"#, [0.0, 0.0, 1.0]), // y -> z
+        (r#"<rotationY angle="90"/>"#, [0.0, 1.0, 0.0]),
+        (r#"<rotation angle="90" axis="0 0 2"/>"#, [-1.0, 0.0, 0.0]), // y -> -x, axis normalised
+    ] {
+        let xml = format!(r#"<scene><triangleMesh><transformation>{op}</transformation>{TRI}</triangleMesh></scene>"#);
+        let (_, out) = compile_ok(&xml);
+        with_blob(&out, |b| assert!(close(b.triangles[0].v[2], expect), "{op}: {:?}", b.triangles[0].v[2]));
+    }
+}
+
+fn geometric_normal(t: &formats::Triangle) -> [f32; 3] {
+    let [a, b, c] = t.v.map(glam::Vec3::from);
+    (b - a).cross(c - a).normalize().to_array()
+}
+
+#[test]
+fn mirroring_keeps_the_front_face_and_normals_use_inverse_transpose() {
+    let xml = r#"<scene><triangleMesh><transformation><scale scale="-1 2 1"/></transformation>
+        <triangle><vertex v="0 0 0" n="0 0 1"/><vertex v="1 0 0" n="0 0 1"/><vertex v="0 1 0" n="1 1 1"/></triangle></triangleMesh></scene>"#;
+    let (_, out) = compile_ok(xml);
+    with_blob(&out, |b| {
+        // Front (+z) stays front.
+        assert!(close(geometric_normal(&b.triangles[0]), [0.0, 0.0, 1.0]));
+        // The normal (1,1,1) under diag(-1,2,1)^-T = diag(-1, 1/2, 1), normalised.
+        let n = glam::Vec3::new(-1.0, 0.5, 1.0).normalize().to_array();
+        assert!(b.shading[0].n.iter().any(|v| close(*v, n)), "{:?}", b.shading[0].n);
+    });
+}
+
+#[test]
+fn ref_instances_under_the_referring_transform_and_the_definition_renders_too() {
+    let xml = format!(
+        r#"<scene>
+          <sceneGraphNode><transformation><translation offset="5 0 0"/></transformation><sceneGraphNode ref="a"/></sceneGraphNode>
+          <sceneGraphNode id="a"><triangleMesh>{TRI}</triangleMesh></sceneGraphNode>
+        </scene>"#
+    );
+    let (_, out) = compile_ok(&xml);
+    with_blob(&out, |b| {
+        assert_eq!(b.triangles.len(), 2, "defined once, rendered twice");
+        assert!(close(b.triangles[0].v[0], [5.0, 0.0, 0.0]));
+        assert!(close(b.triangles[1].v[0], [0.0, 0.0, 0.0]));
+    });
+}
+
+#[test]
+fn nearest_material_binding_wins_and_unbound_geometry_gets_the_default() {
+    let xml = format!(
+        r#"<scene>
+          <material id="red"><diffuse><albedo value="0.8 0 0"/></diffuse></material>
+          <material id="blue"><diffuse><albedo value="0 0 0.8"/></diffuse></material>
+          <sceneGraphNode><material ref="red"/>
+            <triangleMesh>{TRI}</triangleMesh>
+            <triangleMesh><material ref="blue"/>{TRI}</triangleMesh>
+          </sceneGraphNode>
+          <triangleMesh>{TRI}</triangleMesh>
+        </scene>"#
+    );
+    let (diags, out) = compile_ok(&xml);
+    assert!(diags.contains("default diffuse albedo 0.5"), "{diags}");
+    with_blob(&out, |b| {
+        let albedo = |i: usize| match &b.manifest.materials[b.tri_info[i].material as usize].nodes[0] {
+            BsdfNode::Diffuse { albedo: ColorSource::Const(c) } => *c,
+            n => panic!("{n:?}"),
+        };
+        assert_eq!(albedo(0), [0.8, 0.0, 0.0]);
+        assert_eq!(albedo(1), [0.0, 0.0, 0.8]);
+        assert_eq!(albedo(2), [0.5, 0.5, 0.5]);
+    });
+}
+
+#[test]
+fn zero_area_triangles_are_dropped_with_one_counting_warning() {
+    let degenerate = r#"<triangle><vertex v="0 0 0"/><vertex v="1 1 1"/><vertex v="2 2 2"/></triangle>"#;
+    let xml = format!(r#"<scene><triangleMesh>{TRI}{degenerate}{degenerate}</triangleMesh></scene>"#);
+    let (diags, out) = compile_ok(&xml);
+    assert!(diags.contains("2 zero-area triangles dropped"), "{diags}");
+    assert_eq!(out.triangles, 1);
+}
+
+#[test]
+fn concave_polygons_are_ear_clipped() {
+    // An L shape of area 3.
+    let xml = r#"<scene><triangleMesh><polygon>
+        <vertex v="0 0 0"/><vertex v="2 0 0"/><vertex v="2 1 0"/><vertex v="1 1 0"/><vertex v="1 2 0"/><vertex v="0 2 0"/>
+        </polygon></triangleMesh></scene>"#;
+    let (_, out) = compile_ok(xml);
+    with_blob(&out, |b| {
+        assert_eq!(b.triangles.len(), 4);
+        let mut area = 0.0;
+        for t in b.triangles {
+            let [a, bb, c] = t.v.map(glam::Vec3::from);
+            let n = (bb - a).cross(c - a);
+            assert!(n.z > 0.0, "every triangle keeps the CCW winding");
+            area += 0.5 * n.length();
+        }
+        assert!((area - 3.0).abs() < 1e-5, "{area}");
+    });
+}
+
+#[test]
+fn area_light_radiance_is_power_over_pi_area() {
+    let xml = r#"<scene><light type="area" power="10 20 30">
+        <triangleMesh><polygon><vertex v="0 0 0"/><vertex v="2 0 0"/><vertex v="2 2 0"/><vertex v="0 2 0"/></polygon></triangleMesh>
+        </light></scene>"#;
+    let (_, out) = compile_ok(xml);
+    with_blob(&out, |b| match b.manifest.lights[0] {
+        Light::Area { radiance, area, count, .. } => {
+            assert!((area - 4.0).abs() < 1e-6);
+            assert_eq!(count, 2);
+            let pi = std::f32::consts::PI;
+            assert!(close(radiance, [10.0 / (4.0 * pi), 20.0 / (4.0 * pi), 30.0 / (4.0 * pi)]));
+            // Without a material the light reflects nothing.
+            let m = &b.manifest.materials[b.tri_info[0].material as usize];
+            assert_eq!(m.nodes[m.root as usize], BsdfNode::Sum(vec![]));
+        }
+        l => panic!("{l:?}"),
+    });
+}
+
+#[test]
+fn defaults_fill_in() {
+    let (_, out) = compile_ok(&format!("<scene><triangleMesh>{TRI}</triangleMesh></scene>"));
+    with_blob(&out, |b| {
+        let m = &b.manifest;
+        assert_eq!(m.renderer, Renderer::Raycasting);
+        assert_eq!(m.intersector, Intersector::Bvh);
+        assert_eq!((m.camera.width, m.camera.height, m.camera.fov_y_deg), (256, 256, 60.0));
+        assert_eq!((m.camera.eye, m.camera.forward, m.camera.up), ([0.0; 3], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]));
+        // right = w x up = z x y = -x
+        assert_eq!(m.camera.right, [-1.0, 0.0, 0.0]);
+    });
+    let (_, out) = compile_ok(r#"<scene><renderer type="pathtracing"/><light type="spot"/></scene>"#);
+    with_blob(&out, |b| {
+        assert_eq!(b.manifest.renderer, Renderer::Pathtracing { samples_per_pixel: 16, direct_only: false });
+        assert_eq!(
+            b.manifest.lights[0],
+            Light::Spot { position: [0.0; 3], direction: [0.0, 0.0, 1.0], power: [1.0; 3], cutoff_deg: 45.0, sharpness: 0.0, attenuation: [0.0, 0.0, 1.0] }
+        );
+    });
+    let (_, out) = compile_ok(r#"<scene><renderer type="recursiveRaytracing"/></scene>"#);
+    with_blob(&out, |b| assert_eq!(b.manifest.renderer, Renderer::RecursiveRaytracing { max_depth: 5, samples_per_pixel: 1 }));
+}
+
+#[test]
+fn auto_camera_fits_the_bounding_box_tightly() {
+    let xml = r#"<scene><camera auto="true" fov="90" width="100" height="100" eye="0 0 50"/>
+        <triangleMesh><polygon><vertex v="-1 -1 0"/><vertex v="1 -1 0"/><vertex v="1 1 0"/><vertex v="-1 1 0"/></polygon></triangleMesh></scene>"#;
+    let (_, out) = compile_ok(xml);
+    // A flat 2x2 square at z=0 seen along +z with a 90 degree fov: eye at z = -1.
+    with_blob(&out, |b| assert!(close(b.manifest.camera.eye, [0.0, 0.0, -1.0]), "{:?}", b.manifest.camera.eye));
+}
+
+#[test]
+fn warnings_for_aliases_unused_preloads_power_zero_energy_gain_and_ignored_ref_content() {
+    let xml = format!(
+        r#"<scene>
+          <texture filename="t.png"/>
+          <light type="point" attenutation="0 0 1" power="0"/>
+          <material id="hot"><diffuse><albedo value="0.7"/></diffuse><phong><albedo value="0.6"/></phong></material>
+          <sceneGraphNode id="n"><material ref="hot"/><triangleMesh>{TRI}</triangleMesh></sceneGraphNode>
+          <sceneGraphNode ref="n"><triangleMesh>{TRI}</triangleMesh></sceneGraphNode>
+        </scene>"#
+    );
+    let (diags, out) = compile_text(&xml, &[]);
+    assert!(out.is_some(), "{diags}");
+    for needle in [
+        "`attenutation` is an old spelling of `attenuation`",
+        "preloaded but never used",
+        "light with power 0 is dropped",
+        "energy gain",
+        "ignores its other attributes and children",
+    ] {
+        assert!(diags.contains(needle), "missing `{needle}` in\n{diags}");
+    }
+    with_blob(out.as_ref().unwrap(), |b| {
+        assert!(b.manifest.lights.is_empty());
+        assert!(b.manifest.textures.is_empty(), "an unused preload is not loaded");
+    });
+}
+
+#[test]
+fn all_errors_of_a_run_are_reported_with_locations() {
+    let d = compile_err(
+        r#"<scene>
+  <camera fov="0"/>
+  <light type="pointt"/>
+  <sceneGraphNode ref="missing"/>
+</scene>"#,
+    );
+    assert!(d.contains("scene.xml:2:16"), "{d}");
+    assert!(d.contains("scene.xml:3:16"), "{d}");
+    assert!(d.contains("did you mean `point`?"), "{d}");
+    assert!(d.contains("scene.xml:4:24"), "{d}");
+    assert!(d.contains("3 errors emitted"), "{d}");
+}
+
+#[test]
+fn cycles_print_the_cycle() {
+    let d = compile_err(
+        r#"<scene><sceneGraphNode id="a"><sceneGraphNode id="b"><sceneGraphNode ref="a"/></sceneGraphNode></sceneGraphNode></scene>"#,
+    );
+    assert!(d.contains("reference cycle: a -> b -> a"), "{d}");
+    let d = compile_err(r#"<scene><material id="m"><material ref="m"/></material></scene>"#);
+    assert!(d.contains("reference cycle: m -> m"), "{d}");
+}
+
+#[test]
+fn forward_refs_and_kind_namespaces() {
+    let xml = format!(
+        r#"<scene><triangleMesh ref="x"/><triangleMesh id="x">{TRI}</triangleMesh><sceneGraphNode id="x"/></scene>"#
+    );
+    let (_, out) = compile_ok(&xml);
+    assert_eq!(out.triangles, 2);
+    let d = compile_err(r#"<scene><sceneGraphNode ref="m"/><material id="m"/></scene>"#);
+    assert!(d.contains("`m` is a material, not a sceneGraphNode"), "{d}");
+}
+
+#[test]
+fn textured_faces_need_texture_coordinates() {
+    let png = make_png();
+    let xml = format!(
+        r#"<scene><triangleMesh><material><diffuse><albedo><texture filename="t.png"/></albedo></diffuse></material>{TRI}</triangleMesh></scene>"#
+    );
+    let (d, out) = compile_text(&xml, &[("t.png", &png)]);
+    assert!(out.is_none());
+    assert!(d.contains("a textured face has no texture coordinates"), "{d}");
+}
+
+fn make_png() -> Vec<u8> {
+    let mut bytes = Vec::new();
+    let img = image::RgbImage::from_pixel(2, 2, image::Rgb([255, 0, 0]));
+    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png).unwrap();
+    bytes
+}
+
+#[test]
+fn albedo_textures_are_srgb_decoded_and_cached_once_per_file_and_type() {
+    let png = make_png();
+    let tex = r#"<texture filename="t.png" type="nearest"/>"#;
+    let tri = r#"<triangle><vertex v="0 0 0" t="0 0"/><vertex v="1 0 0" t="1 0"/><vertex v="0 1 0" t="0 1"/></triangle>"#;
+    let xml = format!(
+        r#"<scene>
+          <triangleMesh><material><diffuse><albedo>{tex}</albedo></diffuse></material>{tri}</triangleMesh>
+          <triangleMesh><material><diffuse><albedo>{tex}</albedo></diffuse></material>{tri}</triangleMesh>
+        </scene>"#
+    );
+    let (d, out) = compile_text(&xml, &[("t.png", &png)]);
+    let out = out.unwrap_or_else(|| panic!("{d}"));
+    with_blob(&out, |b| {
+        assert_eq!(b.manifest.textures.len(), 1, "one texture for one (file, type)");
+        assert_eq!(b.texels.len(), 4);
+        assert_eq!(b.texels[0].rgba, [1.0, 0.0, 0.0, 1.0]);
+    });
+}
+
