@@ -75,6 +75,11 @@ fn invalid(why: impl Into<String>) -> BlobError {
 }
 
 fn cast<'a, T: bytemuck::Pod>(bytes: &'a [u8], kind: SectionKind) -> Result<&'a [T], BlobError> {
+    // An absent optional section is `&[]`, whose dangling pointer need not
+    // be aligned for `T`; bytemuck would reject it.
+    if bytes.is_empty() {
+        return Ok(&[]);
+    }
     bytemuck::try_cast_slice(bytes).map_err(|e| BlobError::Section {
         name: kind.name(),
         why: format!("{e:?}"),
@@ -132,7 +137,7 @@ impl<'a> Blob<'a> {
                 .filter(|&end| end <= bytes.len() as u64)
                 .ok_or_else(|| bad("runs past the end of the blob".into()))?;
             let data = &bytes[e.offset as usize..end as usize];
-            if *blake3::hash(data).as_bytes() != e.checksum {
+            if crate::checksum(data) != e.checksum {
                 return Err(BlobError::Checksum(name));
             }
             let slot = &mut found[kind as usize];

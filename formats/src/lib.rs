@@ -34,6 +34,15 @@ pub use layout::*;
 pub use manifest::*;
 pub use write::BlobWriter;
 
+/// blake3 of a section's bytes (multi-threaded for large sections).
+pub fn checksum(bytes: &[u8]) -> [u8; 32] {
+    if bytes.len() >= 1 << 20 {
+        *blake3::Hasher::new().update_rayon(bytes).finalize().as_bytes()
+    } else {
+        *blake3::hash(bytes).as_bytes()
+    }
+}
+
 /// Upper bound on the manifest's encoded size, so that a crafted length
 /// prefix cannot make the decoder allocate without bound.
 pub const MANIFEST_LIMIT: u64 = 1 << 30;

@@ -2,30 +2,32 @@
 
 use crate::layout::*;
 use crate::{encode_manifest, FeatureSet, Manifest};
+use std::borrow::Cow;
 
-/// Collects sections, then lays them out with the header and table.
+/// Collects sections (borrowed, not copied), then lays them out with the
+/// header and table.
 #[derive(Default)]
-pub struct BlobWriter {
-    sections: Vec<(SectionKind, Vec<u8>)>,
+pub struct BlobWriter<'a> {
+    sections: Vec<(SectionKind, Cow<'a, [u8]>)>,
 }
 
-impl BlobWriter {
-    pub fn new() -> BlobWriter {
+impl<'a> BlobWriter<'a> {
+    pub fn new() -> BlobWriter<'a> {
         BlobWriter::default()
     }
 
     /// Adds a section of Pod records.
-    pub fn pod<T: bytemuck::Pod>(&mut self, kind: SectionKind, records: &[T]) -> &mut Self {
+    pub fn pod<T: bytemuck::Pod>(&mut self, kind: SectionKind, records: &'a [T]) -> &mut Self {
         debug_assert_eq!(kind.elem_size() as usize, std::mem::size_of::<T>());
         self.sections
-            .push((kind, bytemuck::cast_slice(records).to_vec()));
+            .push((kind, Cow::Borrowed(bytemuck::cast_slice(records))));
         self
     }
 
     /// Adds the manifest section.
     pub fn manifest(&mut self, manifest: &Manifest) -> &mut Self {
         self.sections
-            .push((SectionKind::Manifest, encode_manifest(manifest)));
+            .push((SectionKind::Manifest, Cow::Owned(encode_manifest(manifest))));
         self
     }
 
@@ -42,7 +44,7 @@ impl BlobWriter {
                 offset,
                 len: bytes.len() as u64,
                 _reserved: 0,
-                checksum: *blake3::hash(bytes).as_bytes(),
+                checksum: crate::checksum(bytes),
             });
             offset = align_up(offset + bytes.len() as u64);
         }

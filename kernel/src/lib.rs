@@ -17,6 +17,7 @@
 //! - [`scene`]: everything above assembled once per render.
 //! - [`render`]: the renderers (one module each), tiled over rayon.
 //! - [`film`]: the image and its encoders (PNG, EXR, PFM), written atomically.
+//! - [`info`]: the summary `kernel info` prints.
 //!
 //! A typical end-to-end use:
 //!
@@ -31,6 +32,7 @@
 pub mod camera;
 pub mod film;
 pub mod geometry;
+pub mod info;
 pub mod lights;
 pub mod load;
 pub mod render;

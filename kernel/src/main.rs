@@ -1,1 +1,188 @@
-fn main(){}
+//! The `kernel` command: render a compiled scene, or describe one.
+//!
+//! ```text
+//! kernel SCENE.bin -o OUT.png [--seed N] [--threads N] [--spp N]
+//! kernel info SCENE.bin
+//! ```
+//!
+//! Exit codes: 0 success, 1 bad input (a missing, corrupt or unsupported
+//! blob), 2 bad usage (arguments, output name), 101 a bug (a panic).
+
+use clap::{Parser, Subcommand};
+use kernel::film::Format;
+use kernel::render::RenderOptions;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Renders scenes compiled by `scenec`.
+#[derive(Parser, Debug)]
+#[command(
+    name = "kernel",
+    version,
+    about = "The kiln render kernel: renders a scene blob compiled by `scenec`.",
+    long_about = None,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    arg_required_else_help = true,
+    after_help = "Examples:\n  scenec scene.xml -o scene.bin\n  kernel scene.bin -o out.png\n  kernel scene.bin -o out.exr --seed 7 --threads 2\n  kernel info scene.bin\n\n\
+                  Exit codes: 0 success, 1 bad input (missing, corrupt or unsupported blob), 2 bad usage."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+
+    /// The compiled scene (a blob written by `scenec`).
+    #[arg(value_name = "SCENE.bin", required = true)]
+    scene: Option<PathBuf>,
+
+    /// The image to write: `.png` (8-bit sRGB), `.exr` or `.pfm` (linear float).
+    #[arg(short, long, value_name = "OUT", required = true)]
+    output: Option<PathBuf>,
+
+    /// Seed of the random sample streams (same seed, same image).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    seed: u64,
+
+    /// Render threads [default: one per core]. The image does not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    threads: Option<u32>,
+
+    /// Samples per pixel, overriding the scene's (renderers that take samples).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=65536))]
+    spp: Option<u32>,
+
+    /// Print ray counts and other render statistics.
+    #[arg(long)]
+    stats: bool,
+
+    /// No progress bar and no closing summary line.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Print a summary of a compiled scene: version, features, sections,
+    /// geometry, materials, lights, camera, renderer.
+    Info {
+        /// The compiled scene.
+        #[arg(value_name = "SCENE.bin")]
+        scene: PathBuf,
+    },
+}
+
+fn fail(msg: impl std::fmt::Display, code: u8) -> ExitCode {
+    eprintln!("error: {msg}");
+    ExitCode::from(code)
+}
+
+fn info(scene: &Path) -> ExitCode {
+    let file = match kernel::load::open(scene) {
+        Ok(f) => f,
+        Err(e) => return fail(e, 1),
+    };
+    match file.parse() {
+        Ok(blob) => {
+            print!("{}", kernel::info::summary(scene, &blob));
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e, 1),
+    }
+}
+
+fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
+    // Usage errors first, before any work.
+    if let Err(e) = Format::from_path(output) {
+        return fail(e, 2);
+    }
+    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !dir.is_dir() {
+            return fail(format_args!("{}: output directory does not exist", dir.display()), 2);
+        }
+    }
+    let start = Instant::now();
+    let file = match kernel::load::open(scene) {
+        Ok(f) => f,
+        Err(e) => return fail(e, 1),
+    };
+    let blob = match file.parse() {
+        Ok(b) => b,
+        Err(e) => return fail(e, 1),
+    };
+    let opts = RenderOptions {
+        seed: cli.seed,
+        threads: cli.threads.map(|n| n as usize),
+        spp: cli.spp,
+        progress: !cli.quiet && std::io::stderr().is_terminal(),
+    };
+    let out = match kernel::render::render(&blob, &opts) {
+        Ok(o) => o,
+        Err(e) => return fail(format_args!("{}: {e}", scene.display()), 1),
+    };
+    for w in &out.warnings {
+        eprintln!("warning: {w}");
+    }
+    if let Err(e) = kernel::film::write(&out.image, output) {
+        let code = e.exit_code() as u8;
+        return fail(e, code);
+    }
+    let secs = out.elapsed.as_secs_f64();
+    if cli.stats {
+        let s = &out.stats;
+        eprintln!("stats: camera rays      {}", s.camera_rays);
+        eprintln!("stats: shadow rays      {}", s.shadow_rays);
+        eprintln!("stats: non-finite fixed {}", s.nonfinite_samples);
+        eprintln!("stats: render time      {secs:.3} s on {} threads", out.threads);
+        eprintln!("stats: total time       {:.3} s (load, render, write)", start.elapsed().as_secs_f64());
+    }
+    if !cli.quiet {
+        let mrays = if secs > 0.0 { out.stats.rays() as f64 / secs / 1e6 } else { 0.0 };
+        eprintln!(
+            "kernel: {} {}x{} ({}, {} threads) in {secs:.2} s, {:.2} Mrays/s -> {}",
+            out.renderer,
+            out.image.width,
+            out.image.height,
+            out.intersector,
+            out.threads,
+            mrays,
+            output.display()
+        );
+    }
+    ExitCode::SUCCESS
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match (&cli.command, &cli.scene, &cli.output) {
+        (Some(Command::Info { scene }), _, _) => info(scene),
+        (None, Some(scene), Some(output)) => render(&cli, scene, output),
+        // clap enforces SCENE and -o without a subcommand.
+        _ => fail("expected `kernel SCENE.bin -o OUT` or `kernel info SCENE.bin`", 2),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn parses_render_and_info() {
+        let c = Cli::try_parse_from(["kernel", "s.bin", "-o", "o.png", "--seed", "3", "--threads", "2"]).unwrap();
+        assert!(c.command.is_none());
+        assert_eq!(c.scene.as_deref(), Some(Path::new("s.bin")));
+        assert_eq!((c.seed, c.threads), (3, Some(2)));
+        let c = Cli::try_parse_from(["kernel", "info", "s.bin"]).unwrap();
+        assert!(matches!(c.command, Some(Command::Info { .. })));
+        assert!(Cli::try_parse_from(["kernel", "s.bin"]).is_err());
+        assert!(Cli::try_parse_from(["kernel", "info"]).is_err());
+        assert!(Cli::try_parse_from(["kernel", "s.bin", "-o", "o.png", "--threads", "0"]).is_err());
+    }
+}

@@ -139,18 +139,34 @@ fn scan_faces(text: &str, path: &Path) -> Result<Scan, AssetError> {
         Ok(())
     };
 
-    for (line_idx, line) in text.lines().enumerate() {
+    for (line_idx, line) in text.as_bytes().split(|&b| b == b'\n').enumerate() {
         let line_no = line_idx + 1;
-        let mut words = line.split_whitespace();
+        // Words as `tobj` splits them (`str::split_whitespace`): bytewise on
+        // ASCII lines, which is all real files, and by `char` otherwise.
+        let mut ascii_words;
+        let mut unicode_words;
+        let words: &mut dyn Iterator<Item = &[u8]> = if line.is_ascii() {
+            ascii_words = line
+                .split(|&b| is_ascii_white_space(b))
+                .filter(|w| !w.is_empty());
+            &mut ascii_words
+        } else {
+            // The text is UTF-8 and '\n' never occurs inside a character.
+            unicode_words = std::str::from_utf8(line)
+                .unwrap_or_default()
+                .split_whitespace()
+                .map(str::as_bytes);
+            &mut unicode_words
+        };
         match words.next() {
-            Some("v") => counts[0] += 1,
-            Some("vt") => counts[1] += 1,
-            Some("vn") => counts[2] += 1,
-            Some("o") | Some("g") if faces_in_model => {
+            Some(b"v") => counts[0] += 1,
+            Some(b"vt") => counts[1] += 1,
+            Some(b"vn") => counts[2] += 1,
+            Some(b"o") | Some(b"g") if faces_in_model => {
                 check_pending(&mut pending, &counts)?;
                 faces_in_model = false;
             }
-            Some("f") | Some("l") => {
+            Some(b"f") | Some(b"l") => {
                 face_no += 1;
                 let err = |msg: String| {
                     AssetError::obj(path, format!("line {line_no}, face {face_no}: {msg}"))
@@ -160,49 +176,60 @@ fn scan_faces(text: &str, path: &Path) -> Result<Scan, AssetError> {
                 let mut have = [0usize; 3];
                 for word in words {
                     vertices += 1;
-                    let mut parts = word.split('/');
+                    let shown = || String::from_utf8_lossy(word);
+                    let mut parts = word.split(|&b| b == b'/');
                     for kind in 0..3 {
                         let Some(part) = parts.next() else { break };
                         if part.is_empty() {
                             continue;
                         }
-                        let Ok(value) = part.parse::<isize>() else {
-                            return Err(err(format!("cannot read `{word}` as a face vertex")));
-                        };
-                        if value > 0 {
-                            let index = value.unsigned_abs() - 1;
-                            let max = &mut pending[kind];
-                            if !max.seen || index > max.index {
-                                *max = MaxIndex {
-                                    index,
-                                    line: line_no,
-                                    face: face_no,
-                                    seen: true,
-                                };
-                            }
-                        } else if value < 0 {
-                            if counts[kind] < value.unsigned_abs() {
+                        match parse_index(part) {
+                            None => {
                                 return Err(err(format!(
-                                    "relative {} index {value} points before the first \
-                                     {} (only {} defined so far)",
-                                    KINDS[kind], KINDS[kind], counts[kind]
-                                )));
+                                    "cannot read `{}` as a face vertex",
+                                    shown()
+                                )))
                             }
-                        } else {
-                            return Err(err(format!(
-                                "{} index 0 is invalid (OBJ indices start at 1)",
-                                KINDS[kind]
-                            )));
+                            Some(Index::Absolute(index)) => {
+                                let max = &mut pending[kind];
+                                if !max.seen || index > max.index {
+                                    *max = MaxIndex {
+                                        index,
+                                        line: line_no,
+                                        face: face_no,
+                                        seen: true,
+                                    };
+                                }
+                            }
+                            Some(Index::Relative(back)) => {
+                                if counts[kind] < back {
+                                    return Err(err(format!(
+                                        "relative {} index -{back} points before the first \
+                                         {} (only {} defined so far)",
+                                        KINDS[kind], KINDS[kind], counts[kind]
+                                    )));
+                                }
+                            }
+                            Some(Index::Zero) => {
+                                return Err(err(format!(
+                                    "{} index 0 is invalid (OBJ indices start at 1)",
+                                    KINDS[kind]
+                                )))
+                            }
                         }
                         have[kind] += 1;
                     }
                     if parts.next().is_some() {
                         return Err(err(format!(
-                            "`{word}` has more than three `/`-separated indices"
+                            "`{}` has more than three `/`-separated indices",
+                            shown()
                         )));
                     }
                     if have[0] != vertices {
-                        return Err(err(format!("vertex `{word}` has no position index")));
+                        return Err(err(format!(
+                            "vertex `{}` has no position index",
+                            shown()
+                        )));
                     }
                 }
                 if vertices < 3 {
@@ -229,6 +256,53 @@ fn scan_faces(text: &str, path: &Path) -> Result<Scan, AssetError> {
     }
     check_pending(&mut pending, &counts)?;
     Ok(Scan { flags })
+}
+
+/// `char::is_whitespace` restricted to ASCII (which, unlike
+/// `u8::is_ascii_whitespace`, includes the vertical tab).
+fn is_ascii_white_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t'..=b'\r')
+}
+
+/// A face index as written.
+enum Index {
+    /// A positive index, made 0-based.
+    Absolute(usize),
+    /// A negative index: this many back from the end so far.
+    Relative(usize),
+    /// The invalid index 0.
+    Zero,
+}
+
+/// Reads an index with the syntax of `isize::from_str` (optional sign, then
+/// ASCII digits, in range), without its per-call overhead.
+fn parse_index(s: &[u8]) -> Option<Index> {
+    let (negative, digits) = match s.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        Some((b'+', rest)) => (false, rest),
+        _ => (false, s),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    let mut value: u64 = 0;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        value = value.checked_mul(10)?.checked_add(u64::from(d - b'0'))?;
+    }
+    // The range of isize (tobj parses as isize).
+    let limit = isize::MAX.unsigned_abs() as u64 + u64::from(negative);
+    if value > limit {
+        return None;
+    }
+    let value = usize::try_from(value).ok()?;
+    Some(match (value, negative) {
+        (0, _) => Index::Zero,
+        (v, false) => Index::Absolute(v - 1),
+        (v, true) => Index::Relative(v),
+    })
 }
 
 /// Concatenates `tobj`'s models into one mesh, checking every index and value.

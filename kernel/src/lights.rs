@@ -1,0 +1,290 @@
+//! Direct illumination (SEMANTICS §7).
+//!
+//! Every light is sampled once per shading point ([`sample`]); the sample
+//! carries the direction to the light, the incident term (irradiance at
+//! normal incidence for point, spot and directional lights; `L cos_light /
+//! att(d) / pdf_area` for an area light) and the shadow ray, tested with
+//! any-hit. [`direct`] sums `bsdf(wo, wi) cos_surf * incident` over lights
+//! that are on the geometric side the ray arrived from and unoccluded.
+//!
+//! `att(d) = a0 + a1 d + a2 d^2`; the default `0 0 1` is the physical
+//! inverse-square law.
+
+use crate::geometry::{hit_point, spawn_ray, spawn_ray_to, spawn_ray_to_point, Intersector, Ray, SHADOW_EPSILON};
+use crate::sampling::{sample_cdf, sample_uniform_triangle, Rng};
+use crate::shading::frame::normalize_or;
+use crate::shading::{Bsdf, SurfacePoint};
+use formats::{Blob, Light};
+use glam::Vec3;
+use std::f32::consts::PI;
+
+/// One light sample seen from a surface point.
+#[derive(Clone, Copy, Debug)]
+pub struct LightSample {
+    /// Unit direction from the surface point toward the light.
+    pub wi: Vec3,
+    /// What the BSDF-cosine product multiplies (see the module docs).
+    pub incident: Vec3,
+    /// The shadow ray and its parameter range `(0, t_max]`.
+    pub shadow: Ray,
+    pub t_max: f32,
+}
+
+/// `a0 + a1 d + a2 d^2`.
+pub fn attenuation(a: [f32; 3], d: f32) -> f32 {
+    a[0] + a[1] * d + a[2] * d * d
+}
+
+/// Radiant intensity of a point light of total `power`.
+pub fn point_intensity(power: Vec3) -> Vec3 {
+    power / (4.0 * PI)
+}
+
+/// The intensity factor of a spot light in direction `cos_axis` to its axis:
+/// `max(0, cos)^sharpness` inside the cone, 0 outside.
+pub fn spot_falloff(cos_axis: f32, cutoff_deg: f32, sharpness: f32) -> f32 {
+    if cos_axis < cutoff_deg.to_radians().cos() {
+        0.0
+    } else {
+        cos_axis.max(0.0).powf(sharpness)
+    }
+}
+
+/// The direction and distance from `p` to `q`, if they are apart.
+fn toward(p: Vec3, q: Vec3) -> Option<(Vec3, f32)> {
+    let d = q - p;
+    let len = d.length();
+    (len > 0.0 && len.is_finite()).then(|| (d / len, len))
+}
+
+/// `value / att(d)` when that is finite.
+fn attenuated(value: Vec3, att: [f32; 3], d: f32) -> Option<Vec3> {
+    let a = attenuation(att, d);
+    (a > 0.0).then(|| value / a).filter(|v| v.is_finite())
+}
+
+/// Samples light `light` from `sp` with the three uniform numbers `u`
+/// (used by area lights only). `None` when the light cannot reach `sp`'s
+/// side or contributes nothing.
+pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Option<LightSample> {
+    let shadow_to = |target: Vec3| spawn_ray_to_point(sp.p, sp.p_err, sp.ng, target);
+    let s = match *light {
+        Light::Point { position, power, attenuation: att } => {
+            let pos = Vec3::from_array(position);
+            let (wi, d) = toward(sp.p, pos)?;
+            let incident = attenuated(point_intensity(Vec3::from_array(power)), att, d)?;
+            LightSample { wi, incident, shadow: shadow_to(pos), t_max: 1.0 - SHADOW_EPSILON }
+        }
+        Light::Spot { position, direction, power, cutoff_deg, sharpness, attenuation: att } => {
+            let pos = Vec3::from_array(position);
+            let (wi, d) = toward(sp.p, pos)?;
+            let falloff = spot_falloff(Vec3::from_array(direction).dot(-wi), cutoff_deg, sharpness);
+            if falloff <= 0.0 {
+                return None;
+            }
+            let incident = attenuated(point_intensity(Vec3::from_array(power)) * falloff, att, d)?;
+            LightSample { wi, incident, shadow: shadow_to(pos), t_max: 1.0 - SHADOW_EPSILON }
+        }
+        Light::Directional { direction, irradiance } => {
+            let wi = normalize_or(-Vec3::from_array(direction), Vec3::ZERO);
+            LightSample {
+                wi,
+                incident: Vec3::from_array(irradiance),
+                shadow: spawn_ray(sp.p, sp.p_err, sp.ng, wi),
+                t_max: f32::INFINITY,
+            }
+        }
+        Light::Area { attenuation: att, radiance, first, count, .. } => {
+            let tris = blob.emitter_tris.get(first as usize..(first as usize).checked_add(count as usize)?)?;
+            let (k, p_tri) = sample_cdf(tris.len(), |i| tris[i].cdf, u[0])?;
+            let v = blob.triangles.get(tris[k].triangle as usize)?.v.map(Vec3::from_array);
+            let dv = v.map(|x| x.as_dvec3());
+            let cross = (dv[1] - dv[0]).cross(dv[2] - dv[0]);
+            let area = 0.5 * cross.length();
+            let n_light = cross.normalize_or_zero().as_vec3();
+            if p_tri <= 0.0 || area <= 0.0 || n_light == Vec3::ZERO {
+                return None;
+            }
+            let pdf_area = (p_tri as f64 / area) as f32;
+            let (q, q_err) = hit_point(sample_uniform_triangle([u[1], u[2]]), v[0], v[1], v[2]);
+            let (wi, d) = toward(sp.p, q)?;
+            // Front faces emit only.
+            let cos_light = n_light.dot(-wi);
+            if cos_light <= 0.0 || !(pdf_area > 0.0) {
+                return None;
+            }
+            let incident = attenuated(Vec3::from_array(radiance) * (cos_light / pdf_area), att, d)?;
+            LightSample {
+                wi,
+                incident,
+                shadow: spawn_ray_to(sp.p, sp.p_err, sp.ng, q, q_err, n_light),
+                t_max: 1.0 - SHADOW_EPSILON,
+            }
+        }
+    };
+    (s.wi.is_finite() && s.incident.is_finite()).then_some(s)
+}
+
+/// Radiance an area light emits toward the ray that hit `sp` (its front
+/// faces only); zero for other surfaces.
+pub fn emitted(blob: &Blob, sp: &SurfacePoint) -> Vec3 {
+    if !sp.is_emitter() || !sp.front {
+        return Vec3::ZERO;
+    }
+    match blob.manifest.lights.get(sp.light as usize) {
+        Some(Light::Area { radiance, .. }) => Vec3::from_array(*radiance),
+        _ => Vec3::ZERO,
+    }
+}
+
+/// Counts of one direct-lighting estimate.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DirectStats {
+    pub shadow_rays: u64,
+}
+
+/// Direct light at `sp` from every light, one sample and one shadow ray
+/// each. Lights geometrically behind the surface (the side the ray did not
+/// arrive from) contribute nothing, whatever the shading normal says.
+pub fn direct<I: Intersector>(
+    blob: &Blob,
+    accel: &I,
+    sp: &SurfacePoint,
+    bsdf: &Bsdf,
+    rng: &mut Rng,
+    stats: &mut DirectStats,
+) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    if bsdf.is_black() {
+        return sum;
+    }
+    for light in &blob.manifest.lights {
+        let u = [rng.uniform(), rng.uniform(), rng.uniform()];
+        let Some(s) = sample(blob, light, sp, u) else { continue };
+        if s.wi.dot(sp.ng) <= 0.0 {
+            continue;
+        }
+        let f = bsdf.eval_cos(sp.wo, s.wi);
+        if f == Vec3::ZERO || s.incident == Vec3::ZERO {
+            continue;
+        }
+        stats.shadow_rays += 1;
+        if !accel.any_hit(&s.shadow, s.t_max) {
+            sum += f * s.incident;
+        }
+    }
+    sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Accel, Intersector};
+    use crate::testutil::{self, SceneBuilder};
+
+    /// Irradiance from a point light on a facing plane: I cos / att(d).
+    #[test]
+    fn point_light_irradiance_on_a_plane() {
+        let power = [100.0, 50.0, 25.0];
+        let att = [0.5, 0.25, 1.0];
+        let light_pos = Vec3::new(0.3, -0.2, 2.0);
+        let mut b = SceneBuilder::new();
+        b.quad_z(0.0, 10.0, 0);
+        b.light(Light::Point { position: light_pos.to_array(), power, attenuation: att });
+        let bytes = b.finish();
+        let buf = formats::AlignedBuf::new(&bytes);
+        let blob = formats::Blob::parse(buf.as_bytes()).unwrap();
+        let accel = Accel::new(&blob);
+        for (x, y) in [(0.0, 0.0), (1.5, -0.7), (-3.0, 2.0)] {
+            let o = Vec3::new(x, y, 5.0);
+            let ray = Ray::new(o, Vec3::NEG_Z);
+            let hit = accel.closest_hit(&ray, f32::INFINITY).unwrap();
+            let sp = SurfacePoint::new(&blob, &ray, &hit);
+            let s = sample(&blob, &blob.manifest.lights[0], &sp, [0.5; 3]).unwrap();
+            let to = light_pos - Vec3::new(x, y, 0.0);
+            let d = to.length();
+            let cos = to.z / d;
+            let want = Vec3::from_array(power) / (4.0 * PI) / (att[0] + att[1] * d + att[2] * d * d);
+            // E = incident * cos.
+            let e = s.incident * s.wi.dot(sp.ng);
+            assert!((e - want * cos).abs().max_element() < 1e-5 * want.x, "{e:?} vs {:?}", want * cos);
+            assert!(!accel.any_hit(&s.shadow, s.t_max));
+        }
+    }
+
+    #[test]
+    fn spot_cone_and_falloff() {
+        assert_eq!(spot_falloff(1.0, 30.0, 5.0), 1.0);
+        assert_eq!(spot_falloff(0.8, 30.0, 5.0), 0.0);
+        assert!((spot_falloff(0.9, 30.0, 2.0) - 0.81).abs() < 1e-6);
+        // A 180-degree cone lights everything; behind the axis only with sharpness 0.
+        assert_eq!(spot_falloff(-0.5, 180.0, 0.0), 1.0);
+        assert_eq!(spot_falloff(-0.5, 180.0, 2.0), 0.0);
+    }
+
+    /// An area light's estimate averages to the closed form for a small
+    /// emitter far away: E ~ L A cos cos / d^2.
+    #[test]
+    fn area_light_estimate_matches_the_small_source_limit() {
+        let mut b = SceneBuilder::new();
+        b.quad_z(0.0, 10.0, 0);
+        // A 0.2 x 0.2 emitter at height 4 facing down.
+        let radiance = 50.0;
+        let l = b.area_light_quad_facing_down(4.0, 0.1, radiance);
+        let bytes = b.finish();
+        let buf = formats::AlignedBuf::new(&bytes);
+        let blob = formats::Blob::parse(buf.as_bytes()).unwrap();
+        let accel = Accel::new(&blob);
+        let ray = Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::NEG_Z);
+        let hit = accel.closest_hit(&ray, f32::INFINITY).unwrap();
+        let sp = SurfacePoint::new(&blob, &ray, &hit);
+        let mut rng = Rng::new(0, 1);
+        let n = 4000;
+        let mut sum = 0.0f64;
+        for _ in 0..n {
+            let u = [rng.uniform(), rng.uniform(), rng.uniform()];
+            if let Some(s) = sample(&blob, &blob.manifest.lights[l], &sp, u) {
+                assert!(!accel.any_hit(&s.shadow, s.t_max));
+                sum += (s.incident.x * s.wi.dot(sp.ng)) as f64;
+            }
+        }
+        let want = radiance as f64 * 0.04 / 16.0;
+        assert!((sum / n as f64 - want).abs() < 0.01 * want, "{} vs {want}", sum / n as f64);
+        // Seen from above, the emitter's back face emits nothing.
+        let up = Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z);
+        let h = accel.closest_hit(&up, f32::INFINITY).unwrap();
+        assert_eq!(emitted(&blob, &SurfacePoint::new(&blob, &up, &h)), Vec3::ZERO);
+        let from_below = Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::Z);
+        let h = accel.closest_hit(&from_below, f32::INFINITY).unwrap();
+        assert_eq!(emitted(&blob, &SurfacePoint::new(&blob, &from_below, &h)), Vec3::splat(radiance));
+        let _ = testutil::quad_with_point_light;
+    }
+
+    #[test]
+    fn occluded_light_is_blocked_and_lights_behind_are_ignored() {
+        let mut b = SceneBuilder::new();
+        b.quad_z(0.0, 10.0, 0);
+        b.quad_z(1.0, 0.5, 0); // a small occluder between plane and light
+        b.light(Light::Point { position: [0.0, 0.0, 2.0], power: [10.0; 3], attenuation: [0.0, 0.0, 1.0] });
+        b.light(Light::Point { position: [3.0, 0.0, -2.0], power: [10.0; 3], attenuation: [0.0, 0.0, 1.0] });
+        let bytes = b.finish();
+        let buf = formats::AlignedBuf::new(&bytes);
+        let blob = formats::Blob::parse(buf.as_bytes()).unwrap();
+        let accel = Accel::new(&blob);
+        let materials = crate::shading::Materials::new(&blob).unwrap();
+        let mut bsdf = Bsdf::default();
+        let mut stats = DirectStats::default();
+        let mut rng = Rng::new(0, 0);
+        // Under the occluder: shadowed; the other light is below the plane.
+        let ray = Ray::new(Vec3::new(0.1, 0.1, 0.5), Vec3::NEG_Z);
+        let sp = SurfacePoint::new(&blob, &ray, &accel.closest_hit(&ray, f32::INFINITY).unwrap());
+        materials.bsdf(&sp, &mut bsdf);
+        assert_eq!(direct(&blob, &accel, &sp, &bsdf, &mut rng, &mut stats), Vec3::ZERO);
+        assert_eq!(stats.shadow_rays, 1);
+        // Away from the occluder: lit.
+        let ray = Ray::new(Vec3::new(2.0, 0.0, 0.5), Vec3::NEG_Z);
+        let sp = SurfacePoint::new(&blob, &ray, &accel.closest_hit(&ray, f32::INFINITY).unwrap());
+        materials.bsdf(&sp, &mut bsdf);
+        assert!(direct(&blob, &accel, &sp, &bsdf, &mut rng, &mut stats).x > 0.0);
+    }
+}
