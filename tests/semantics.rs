@@ -140,7 +140,7 @@ fn concave_polygons_are_ear_clipped() {
     let (_, out) = compile_ok(xml);
     with_blob(&out, |b| {
         assert_eq!(b.triangles.len(), 4);
-        let mut area = 0.0;
+        let mut area = 0.0f32;
         for t in b.triangles {
             let [a, bb, c] = t.v.map(glam::Vec3::from);
             let n = (bb - a).cross(c - a);

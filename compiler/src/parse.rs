@@ -185,7 +185,8 @@ fn element(tag: &BytesStart, whole: Span, span_of: &dyn Fn(&[u8], Span) -> Span,
     let name_span = span_of(name_bytes, whole);
     let mut attrs = Vec::new();
     let mut it = tag.attributes();
-    it.with_checks(true);
+    // Duplicates are reported below, with the span of the second one.
+    it.with_checks(false);
     for a in it {
         match a {
             Ok(a) => {

@@ -749,6 +749,10 @@ impl<'e> Resolver<'e, '_> {
                 }
             }
             self.leave();
+            // An invalid `n` or `t` was reported; it still counts as given,
+            // so the face is not also called mixed.
+            let n = n.or_else(|| a.get("n").map(|_| DVec3::Z));
+            let t = t.or_else(|| a.get("t").map(|_| glam::DVec2::ZERO));
             match p {
                 Some(p) => {
                     vertices.push(Vertex { p, n, t });

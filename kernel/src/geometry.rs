@@ -72,16 +72,6 @@ pub fn next_float_down(v: f32) -> f32 {
     f32::from_bits(if v > 0.0 { bits - 1 } else { bits + 1 })
 }
 
-/// `a * b - c * d` with an error of at most 1.5 ulp (Kahan's algorithm, as
-/// pbrt-v4's `DifferenceOfProducts`). Exactly 0 when `a b == c d`.
-#[inline]
-pub fn difference_of_products(a: f32, b: f32, c: f32, d: f32) -> f32 {
-    let cd = c * d;
-    let dop = a.mul_add(b, -cd);
-    let err = (-c).mul_add(d, cd);
-    dop + err
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -98,13 +88,5 @@ mod tests {
         assert!(next_float_down(-1.0) < -1.0);
         assert_eq!(next_float_up(f32::INFINITY), f32::INFINITY);
         assert_eq!(next_float_down(f32::NEG_INFINITY), f32::NEG_INFINITY);
-    }
-
-    #[test]
-    fn difference_of_products_is_exact_on_ties() {
-        assert_eq!(difference_of_products(3.0, 5.0, 5.0, 3.0), 0.0);
-        let (a, b) = (0.1f32, 0.7f32);
-        assert_eq!(difference_of_products(a, b, b, a), 0.0);
-        assert_eq!(difference_of_products(2.0, 3.0, 1.0, 1.0), 5.0);
     }
 }

@@ -180,7 +180,7 @@ pub fn direct<I: Intersector>(
 mod tests {
     use super::*;
     use crate::geometry::{Accel, Intersector};
-    use crate::testutil::{self, SceneBuilder};
+    use crate::testutil::SceneBuilder;
 
     /// Irradiance from a point light on a facing plane: I cos / att(d).
     #[test]
@@ -257,7 +257,6 @@ mod tests {
         let from_below = Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::Z);
         let h = accel.closest_hit(&from_below, f32::INFINITY).unwrap();
         assert_eq!(emitted(&blob, &SurfacePoint::new(&blob, &from_below, &h)), Vec3::splat(radiance));
-        let _ = testutil::quad_with_point_light;
     }
 
     #[test]

@@ -139,16 +139,14 @@ fn scan_faces(text: &str, path: &Path) -> Result<Scan, AssetError> {
         Ok(())
     };
 
-    for (line_idx, line) in text.as_bytes().split(|&b| b == b'\n').enumerate() {
+    for (line_idx, line) in Lines(text.as_bytes()).enumerate() {
         let line_no = line_idx + 1;
         // Words as `tobj` splits them (`str::split_whitespace`): bytewise on
         // ASCII lines, which is all real files, and by `char` otherwise.
         let mut ascii_words;
         let mut unicode_words;
         let words: &mut dyn Iterator<Item = &[u8]> = if line.is_ascii() {
-            ascii_words = line
-                .split(|&b| is_ascii_white_space(b))
-                .filter(|w| !w.is_empty());
+            ascii_words = AsciiWords(line);
             &mut ascii_words
         } else {
             // The text is UTF-8 and '\n' never occurs inside a character.
@@ -168,68 +166,38 @@ fn scan_faces(text: &str, path: &Path) -> Result<Scan, AssetError> {
             }
             Some(b"f") | Some(b"l") => {
                 face_no += 1;
-                let err = |msg: String| {
-                    AssetError::obj(path, format!("line {line_no}, face {face_no}: {msg}"))
-                };
                 let mut vertices = 0usize;
                 // Per kind: how many of the face's vertices have an index.
                 let mut have = [0usize; 3];
                 for word in words {
                     vertices += 1;
-                    let shown = || String::from_utf8_lossy(word);
-                    let mut parts = word.split(|&b| b == b'/');
-                    for kind in 0..3 {
-                        let Some(part) = parts.next() else { break };
-                        if part.is_empty() {
-                            continue;
-                        }
-                        match parse_index(part) {
-                            None => {
-                                return Err(err(format!(
-                                    "cannot read `{}` as a face vertex",
-                                    shown()
-                                )))
-                            }
-                            Some(Index::Absolute(index)) => {
-                                let max = &mut pending[kind];
-                                if !max.seen || index > max.index {
-                                    *max = MaxIndex {
-                                        index,
-                                        line: line_no,
-                                        face: face_no,
-                                        seen: true,
-                                    };
+                    let found = scan_vertex(word, &counts, &mut pending, line_no, face_no)
+                        .map_err(|e| {
+                            let word = String::from_utf8_lossy(word);
+                            let msg = match e {
+                                VertexError::Syntax => {
+                                    format!("cannot read `{word}` as a face vertex")
                                 }
-                            }
-                            Some(Index::Relative(back)) => {
-                                if counts[kind] < back {
-                                    return Err(err(format!(
-                                        "relative {} index -{back} points before the first \
-                                         {} (only {} defined so far)",
-                                        KINDS[kind], KINDS[kind], counts[kind]
-                                    )));
+                                VertexError::TooManyParts => {
+                                    format!("`{word}` has more than three `/`-separated indices")
                                 }
-                            }
-                            Some(Index::Zero) => {
-                                return Err(err(format!(
+                                VertexError::NoPosition => {
+                                    format!("vertex `{word}` has no position index")
+                                }
+                                VertexError::Zero(kind) => format!(
                                     "{} index 0 is invalid (OBJ indices start at 1)",
                                     KINDS[kind]
-                                )))
-                            }
-                        }
-                        have[kind] += 1;
-                    }
-                    if parts.next().is_some() {
-                        return Err(err(format!(
-                            "`{}` has more than three `/`-separated indices",
-                            shown()
-                        )));
-                    }
-                    if have[0] != vertices {
-                        return Err(err(format!(
-                            "vertex `{}` has no position index",
-                            shown()
-                        )));
+                                ),
+                                VertexError::BeforeStart(kind, back) => format!(
+                                    "relative {} index -{back} points before the first {} \
+                                     (only {} defined so far)",
+                                    KINDS[kind], KINDS[kind], counts[kind]
+                                ),
+                            };
+                            AssetError::obj(path, format!("line {line_no}, face {face_no}: {msg}"))
+                        })?;
+                    for (kind, h) in have.iter_mut().enumerate() {
+                        *h += usize::from(found >> kind & 1);
                     }
                 }
                 if vertices < 3 {
@@ -242,10 +210,14 @@ fn scan_faces(text: &str, path: &Path) -> Result<Scan, AssetError> {
                     if have[kind] == vertices {
                         f |= bit;
                     } else if have[kind] != 0 {
-                        return Err(err(format!(
-                            "{} of its {vertices} vertices have {what}; either all or none must",
-                            have[kind]
-                        )));
+                        return Err(AssetError::obj(
+                            path,
+                            format!(
+                                "line {line_no}, face {face_no}: {} of its {vertices} vertices \
+                                 have {what}; either all or none must",
+                                have[kind]
+                            ),
+                        ));
                     }
                 }
                 faces_in_model = true;
@@ -256,6 +228,143 @@ fn scan_faces(text: &str, path: &Path) -> Result<Scan, AssetError> {
     }
     check_pending(&mut pending, &counts)?;
     Ok(Scan { flags })
+}
+
+/// What is wrong with one face vertex.
+enum VertexError {
+    Syntax,
+    TooManyParts,
+    NoPosition,
+    Zero(usize),
+    BeforeStart(usize, usize),
+}
+
+/// Checks one face vertex (`v`, `v/t`, `v//n` or `v/t/n`) as `tobj` reads it
+/// and returns which kinds it has an index for (bit k for kind k). Positive
+/// indices are recorded in `pending`, relative ones checked against `counts`.
+fn scan_vertex(
+    word: &[u8],
+    counts: &[usize; 3],
+    pending: &mut [MaxIndex; 3],
+    line: usize,
+    face: usize,
+) -> Result<u8, VertexError> {
+    let mut found = 0u8;
+    let mut kind = 0usize;
+    let mut rest = word;
+    loop {
+        let end = rest.iter().position(|&b| b == b'/').unwrap_or(rest.len());
+        let (part, tail) = rest.split_at(end);
+        if !part.is_empty() {
+            let k = kind;
+            match parse_index(part).ok_or(VertexError::Syntax)? {
+                Index::Absolute(index) => {
+                    let max = &mut pending[k];
+                    if !max.seen || index > max.index {
+                        *max = MaxIndex {
+                            index,
+                            line,
+                            face,
+                            seen: true,
+                        };
+                    }
+                }
+                Index::Relative(back) => {
+                    if counts[k] < back {
+                        return Err(VertexError::BeforeStart(k, back));
+                    }
+                }
+                Index::Zero => return Err(VertexError::Zero(k)),
+            }
+            found |= 1 << k;
+        }
+        match tail.split_first() {
+            None => break,
+            Some((_, after)) => {
+                kind += 1;
+                if kind == 3 {
+                    // tobj allows a fourth, empty part.
+                    if after.is_empty() {
+                        break;
+                    }
+                    return Err(VertexError::TooManyParts);
+                }
+                rest = after;
+            }
+        }
+    }
+    if found & 1 == 0 {
+        return Err(VertexError::NoPosition);
+    }
+    Ok(found)
+}
+
+/// The words of an ASCII line, split at ASCII white space.
+struct AsciiWords<'a>(&'a [u8]);
+
+impl<'a> Iterator for AsciiWords<'a> {
+    type Item = &'a [u8];
+
+    fn next(&mut self) -> Option<&'a [u8]> {
+        let s = self.0;
+        let start = s.iter().position(|&b| !is_ascii_white_space(b))?;
+        let s = s.get(start..).unwrap_or_default();
+        let len = s
+            .iter()
+            .position(|&b| is_ascii_white_space(b))
+            .unwrap_or(s.len());
+        let (word, rest) = s.split_at(len);
+        self.0 = rest;
+        Some(word)
+    }
+}
+
+/// The lines of a text, split at `\n` (a `\r` before it stays, and is
+/// whitespace), found eight bytes at a time.
+struct Lines<'a>(&'a [u8]);
+
+impl<'a> Iterator for Lines<'a> {
+    type Item = &'a [u8];
+
+    fn next(&mut self) -> Option<&'a [u8]> {
+        if self.0.is_empty() {
+            return None;
+        }
+        let text = self.0;
+        match find_newline(text) {
+            Some(at) => {
+                self.0 = text.get(at + 1..).unwrap_or_default();
+                text.get(..at)
+            }
+            None => {
+                self.0 = &[];
+                Some(text)
+            }
+        }
+    }
+}
+
+/// The position of the first `\n` in `s`.
+fn find_newline(s: &[u8]) -> Option<usize> {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGH: u64 = 0x8080_8080_8080_8080;
+    const NL: u64 = ONES * b'\n' as u64;
+    let mut chunks = s.chunks_exact(8);
+    let mut skipped = 0;
+    for chunk in chunks.by_ref() {
+        let mut word = [0u8; 8];
+        word.copy_from_slice(chunk);
+        let x = u64::from_le_bytes(word) ^ NL;
+        // Some byte of x is zero.
+        if x.wrapping_sub(ONES) & !x & HIGH != 0 {
+            break;
+        }
+        skipped += 8;
+    }
+    s.get(skipped..)?
+        .iter()
+        .position(|&b| b == b'\n')
+        .map(|at| at + skipped)
 }
 
 /// `char::is_whitespace` restricted to ASCII (which, unlike
@@ -335,8 +444,8 @@ fn flatten(models: Vec<tobj::Model>, flags: &[u8], path: &Path) -> Result<ObjMes
         faces: Vec::with_capacity(ntri),
     };
     let mut tri = 0usize;
-    for model in models {
-        let m = model.mesh;
+    for model in &models {
+        let m = &model.mesh;
         let base = [
             mesh.positions.len(),
             mesh.texcoords.len(),
@@ -360,67 +469,85 @@ fn flatten(models: Vec<tobj::Model>, flags: &[u8], path: &Path) -> Result<ObjMes
             ));
         }
 
-        // Maps a model-local triple to a global one, or says which is bad.
-        let remap = |local: &[u32], kind: usize, tri: usize| -> Result<[u32; 3], AssetError> {
-            let mut out = [0u32; 3];
-            for (o, &i) in out.iter_mut().zip(local) {
-                if i as usize >= len[kind] {
+        // Every index of the model is checked here, once, so that building
+        // the faces below only adds offsets.
+        let count = m.indices.len() / 3;
+        let model_flags = flags.get(tri..tri + count).unwrap_or_default();
+        check_indices(&m.indices, len[0], 0, tri, path)?;
+        let used = |bit: u8| model_flags.iter().any(|f| f & bit != 0);
+        for (ix, kind, bit) in [
+            (&m.texcoord_indices, 1, HAS_T),
+            (&m.normal_indices, 2, HAS_N),
+        ] {
+            if used(bit) {
+                if ix.len() != m.indices.len() {
                     return Err(AssetError::obj(
                         path,
                         format!(
-                            "triangle {}: {} index {} is out of range",
-                            tri + 1,
-                            KINDS[kind],
-                            i as usize + base[kind] + 1
+                            "the OBJ reader's output lacks {} indices for object `{}`",
+                            KINDS[kind], model.name
                         ),
                     ));
                 }
-                // Fits: the total count was checked against u32::MAX.
-                *o = (i as usize + base[kind]) as u32;
+                check_indices(ix, len[kind], kind, tri, path)?;
             }
-            Ok(out)
-        };
-        let missing = |kind: usize, tri: usize| {
-            AssetError::obj(
-                path,
-                format!(
-                    "triangle {}: its {} indices are missing from the OBJ reader's output",
-                    tri + 1,
-                    KINDS[kind]
-                ),
-            )
-        };
-
-        for (k, p) in m.indices.chunks_exact(3).enumerate() {
-            let f = flags.get(tri).copied().unwrap_or(0);
-            let p = remap(p, 0, tri)?;
-            let t = if f & HAS_T != 0 {
-                let local = m
-                    .texcoord_indices
-                    .get(3 * k..3 * k + 3)
-                    .ok_or_else(|| missing(1, tri))?;
-                Some(remap(local, 1, tri)?)
-            } else {
-                None
-            };
-            let n = if f & HAS_N != 0 {
-                let local = m
-                    .normal_indices
-                    .get(3 * k..3 * k + 3)
-                    .ok_or_else(|| missing(2, tri))?;
-                Some(remap(local, 2, tri)?)
-            } else {
-                None
-            };
-            mesh.faces.push(ObjTri { p, n, t });
-            tri += 1;
         }
+        // Fits: the total counts were checked against u32::MAX.
+        let off = base.map(|b| b as u32);
+        let triple = |ix: &[u32], k: usize, off: u32| {
+            ix.get(3 * k..3 * k + 3)
+                .map(|t| [t[0] + off, t[1] + off, t[2] + off])
+        };
+        mesh.faces
+            .extend(
+                m.indices
+                    .chunks_exact(3)
+                    .zip(model_flags)
+                    .enumerate()
+                    .map(|(k, (p, &f))| ObjTri {
+                        p: [p[0] + off[0], p[1] + off[0], p[2] + off[0]],
+                        t: if f & HAS_T != 0 {
+                            triple(&m.texcoord_indices, k, off[1])
+                        } else {
+                            None
+                        },
+                        n: if f & HAS_N != 0 {
+                            triple(&m.normal_indices, k, off[2])
+                        } else {
+                            None
+                        },
+                    }),
+            );
+        tri += count;
     }
 
     check_finite(&mesh.positions, "position", path)?;
     check_finite(&mesh.normals, "normal", path)?;
     check_finite(&mesh.texcoords, "texture coordinate", path)?;
     Ok(mesh)
+}
+
+/// Checks that every index in `ix` (model-local, of `kind`) is below `len`;
+/// `first_tri` is the number of triangles before this model, for the message.
+fn check_indices(
+    ix: &[u32],
+    len: usize,
+    kind: usize,
+    first_tri: usize,
+    path: &Path,
+) -> Result<(), AssetError> {
+    match ix.iter().position(|&i| i as usize >= len) {
+        None => Ok(()),
+        Some(at) => Err(AssetError::obj(
+            path,
+            format!(
+                "triangle {}: {} index {} is out of range (the OBJ reader produced {len})",
+                first_tri + at / 3 + 1,
+                KINDS[kind],
+                u64::from(ix[at]) + 1,
+            ),
+        )),
+    }
 }
 
 fn check_finite<const N: usize>(

@@ -1,6 +1,6 @@
 //! The watertight ray/triangle test and the hit point's error bound.
 
-use super::{difference_of_products, gamma, Ray};
+use super::{gamma, Ray};
 use glam::Vec3;
 
 /// Where a ray meets a triangle: the ray parameter and barycentrics
@@ -21,8 +21,9 @@ fn permute(v: Vec3, kx: usize, ky: usize, kz: usize) -> Vec3 {
 /// This is pbrt-v4's `IntersectTriangle` (Woop, Benthin, Wald 2013): the
 /// ray is translated to the origin, the axes are permuted so that the largest
 /// component of `|d|` is z, the triangle is sheared so that the ray points
-/// along +z, and the 2D edge functions decide. Edge functions that round to
-/// exactly 0 are recomputed in `f64`, so a ray through an edge shared by two
+/// along +z, and the 2D edge functions decide. The edge functions are
+/// evaluated from exact `f64` products (pbrt's double-precision
+/// fallback, applied always), so a ray through an edge shared by two
 /// triangles hits at least one of them (no cracks). Both faces are hit;
 /// `t` is conservatively positive.
 #[inline]
@@ -67,18 +68,18 @@ pub fn intersect_triangle(ray: &Ray, t_max: f32, p0: Vec3, p1: Vec3, p2: Vec3) -
     p1t.y += sy * p1t.z;
     p2t.x += sx * p2t.z;
     p2t.y += sy * p2t.z;
-    // Edge functions.
-    let mut e0 = difference_of_products(p1t.x, p2t.y, p1t.y, p2t.x);
-    let mut e1 = difference_of_products(p2t.x, p0t.y, p2t.y, p0t.x);
-    let mut e2 = difference_of_products(p0t.x, p1t.y, p0t.y, p1t.x);
-    if e0 == 0.0 || e1 == 0.0 || e2 == 0.0 {
-        let (x0, y0) = (p0t.x as f64, p0t.y as f64);
-        let (x1, y1) = (p1t.x as f64, p1t.y as f64);
-        let (x2, y2) = (p2t.x as f64, p2t.y as f64);
-        e0 = (y2 * x1 - x2 * y1) as f32;
-        e1 = (y0 * x2 - x0 * y2) as f32;
-        e2 = (y1 * x0 - x1 * y0) as f32;
-    }
+    // Edge functions. pbrt-v4 uses `DifferenceOfProducts` in f32 and redoes
+    // them in f64 when one is exactly 0; products of two f32 are exact in
+    // f64, so computing every edge function that way gives the correctly
+    // rounded value (sign-exact, and exactly negated for the same edge seen
+    // from the neighbouring triangle) at the cost of the fallback alone,
+    // without relying on a hardware FMA.
+    let (x0, y0) = (p0t.x as f64, p0t.y as f64);
+    let (x1, y1) = (p1t.x as f64, p1t.y as f64);
+    let (x2, y2) = (p2t.x as f64, p2t.y as f64);
+    let e0 = (x1 * y2 - y1 * x2) as f32;
+    let e1 = (x2 * y0 - y2 * x0) as f32;
+    let e2 = (x0 * y1 - y0 * x1) as f32;
     // The ray misses if the edge functions have mixed signs.
     if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) && (e0 > 0.0 || e1 > 0.0 || e2 > 0.0) {
         return None;

@@ -185,3 +185,180 @@ pub fn render_tiles<R: PixelRenderer>(scene: &Scene, opts: &RenderOptions, rende
     }
     (image, stats)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::{quad_with_point_light, SceneBuilder};
+    use formats::{AlignedBuf, BsdfNode, ColorSource, ColorSpace, Filter, Light, Material, Texel, TextureDesc};
+    use std::f32::consts::PI;
+
+    fn render_bytes(bytes: &[u8], opts: &RenderOptions) -> Result<RenderOutput, RenderError> {
+        let buf = AlignedBuf::new(bytes);
+        let blob = Blob::parse(buf.as_bytes()).unwrap();
+        render(&blob, opts)
+    }
+
+    fn assert_finite(im: &Image) {
+        assert!(im.pixels.iter().flatten().all(|v| v.is_finite() && *v >= 0.0));
+    }
+
+    /// One quad with a point light at the eye: every pixel that sees the quad
+    /// is albedo / pi * I cos / d^2 at its hit point.
+    #[test]
+    fn quad_under_a_point_light_matches_the_closed_form() {
+        let b = quad_with_point_light();
+        let out = render_bytes(&b.finish(), &RenderOptions::default()).unwrap();
+        let im = &out.image;
+        assert_eq!((im.width, im.height), (33, 33));
+        assert_finite(im);
+        assert_eq!(out.stats.nonfinite_samples, 0);
+        let intensity = 100.0 / (4.0 * PI);
+        let centre = im.get(16, 16);
+        let want = 0.5 / PI * intensity / 25.0;
+        assert!((centre[0] - want).abs() < 1e-6 * want.max(1.0), "{centre:?} vs {want}");
+        assert_eq!(centre[0], centre[1]);
+        // Every other pixel, from its own camera ray.
+        let cam = crate::camera::PinholeCamera::new(&b.camera);
+        let mut lit = 0;
+        for y in 0..33 {
+            for x in 0..33 {
+                let r = cam.pixel_centre_ray(x, y);
+                let t = -r.o.z / r.d.z;
+                let p = r.at(t);
+                let v = im.get(x, y)[0];
+                if p.x.abs() < 1.99 && p.y.abs() < 1.99 {
+                    let d2 = (Vec3::new(0.0, 0.0, 5.0) - p).length_squared();
+                    let cos = 5.0 / d2.sqrt();
+                    let want = 0.5 / PI * intensity * cos / d2;
+                    assert!((v - want).abs() < 1e-5 * want, "pixel ({x},{y}): {v} vs {want}");
+                    lit += 1;
+                } else if p.x.abs() > 2.01 || p.y.abs() > 2.01 {
+                    assert_eq!(v, 0.0, "pixel ({x},{y}) sees nothing");
+                }
+            }
+        }
+        assert!(lit > 300);
+        assert_eq!(out.stats.camera_rays, 33 * 33);
+        assert_eq!(out.stats.shadow_rays, lit_count(im));
+    }
+
+    fn lit_count(im: &Image) -> u64 {
+        im.pixels.iter().filter(|p| p[0] > 0.0).count() as u64
+    }
+
+    /// A scene with every light type, a textured phong + diffuse sum and an
+    /// area light, rendered with a BVH.
+    fn busy_scene(bvh: bool) -> SceneBuilder {
+        let mut b = SceneBuilder::new();
+        b.bvh = bvh;
+        b.textures.push(TextureDesc {
+            name: "checker".into(),
+            width: 2,
+            height: 2,
+            filter: Filter::Nearest,
+            repeat: true,
+            color_space: ColorSpace::Srgb,
+            first_texel: 0,
+        });
+        for v in [0.9, 0.1, 0.1, 0.9] {
+            b.texels.push(Texel { rgba: [v, v, v, 1.0] });
+        }
+        let m = b.material(Material {
+            name: "mix".into(),
+            nodes: vec![
+                BsdfNode::Diffuse { albedo: ColorSource::Texture { texture: 0 } },
+                BsdfNode::Phong {
+                    albedo: ColorSource::Const([0.3; 3]),
+                    sharpness: formats::ScalarSource::Const(20.0),
+                },
+                BsdfNode::Sum(vec![0, 1]),
+                BsdfNode::BumpMap { texture: 0, scale: 0.01, channel: 0, inner: 2 },
+            ],
+            root: 3,
+        });
+        b.quad_z(0.0, 3.0, m);
+        b.quad_z(0.5, 0.4, 0);
+        b.area_light_quad_facing_down(3.0, 0.5, 4.0);
+        b.light(Light::Point { position: [1.0, 1.0, 2.0], power: [30.0; 3], attenuation: [0.0, 0.0, 1.0] });
+        b.light(Light::Spot {
+            position: [-1.0, 0.0, 3.0],
+            direction: [0.0, 0.0, -1.0],
+            power: [40.0, 20.0, 10.0],
+            cutoff_deg: 30.0,
+            sharpness: 4.0,
+            attenuation: [1.0, 0.0, 0.5],
+        });
+        let towards = Vec3::new(0.3, 0.0, -1.0).normalize().to_array();
+        b.light(Light::Directional { direction: towards, irradiance: [0.2; 3] });
+        b.camera.width = 40;
+        b.camera.height = 30;
+        b
+    }
+
+    #[test]
+    fn busy_scene_is_finite_and_independent_of_threads_and_intersector() {
+        let mut b = busy_scene(false);
+        let linear = b.finish();
+        b.bvh = true;
+        let bvh = b.finish();
+        let one = RenderOptions { seed: 3, threads: Some(1), ..Default::default() };
+        let two = RenderOptions { seed: 3, threads: Some(2), ..Default::default() };
+        let a = render_bytes(&linear, &one).unwrap();
+        assert_finite(&a.image);
+        assert_eq!(a.intersector, "linear");
+        let c = render_bytes(&linear, &two).unwrap();
+        assert_eq!(a.image, c.image, "image depends on the thread count");
+        assert_eq!(a.stats, c.stats);
+        let d = render_bytes(&bvh, &two).unwrap();
+        assert_eq!(d.intersector, "bvh");
+        assert_eq!(a.image, d.image, "bvh and linear disagree");
+        // Another seed changes the area light samples only.
+        let e = render_bytes(&linear, &RenderOptions { seed: 4, ..Default::default() }).unwrap();
+        assert_ne!(a.image, e.image);
+        assert!(lit_count(&a.image) > 0);
+    }
+
+    #[test]
+    fn emitter_seen_from_its_front_shows_its_radiance() {
+        let mut b = SceneBuilder::new();
+        // An emitter at z = 0 under the camera, flipped to face up (+z) by
+        // swapping two vertices of each triangle.
+        b.area_light_quad_facing_down(0.0, 3.0, 2.5);
+        for t in b.triangles.iter_mut() {
+            t.v.swap(1, 2);
+        }
+        let out = render_bytes(&b.finish(), &RenderOptions::default()).unwrap();
+        assert_eq!(out.image.get(16, 16), [2.5; 3]);
+        assert_eq!(out.stats.shadow_rays, 0, "a null material needs no shadow rays");
+    }
+
+    #[test]
+    fn unimplemented_renderers_are_a_clear_error() {
+        for (r, name) in [
+            (formats::Renderer::Pathtracing { samples_per_pixel: 4, direct_only: false }, "pathtracing"),
+            (formats::Renderer::RecursiveRaytracing { max_depth: 2, samples_per_pixel: 1 }, "recursiveRaytracing"),
+        ] {
+            let mut b = quad_with_point_light();
+            b.renderer = r;
+            let e = render_bytes(&b.finish(), &RenderOptions::default()).unwrap_err();
+            assert_eq!(e.to_string(), format!("renderer `{name}` is not implemented in this kernel yet"));
+        }
+    }
+
+    #[test]
+    fn spp_override_is_reported_for_raycasting() {
+        let out =
+            render_bytes(&quad_with_point_light().finish(), &RenderOptions { spp: Some(8), ..Default::default() }).unwrap();
+        assert_eq!(out.warnings.len(), 1);
+        assert!(out.warnings[0].contains("--spp"));
+    }
+
+    #[test]
+    fn empty_scene_renders_black() {
+        let mut b = SceneBuilder::new();
+        b.light(Light::Point { position: [0.0; 3], power: [1.0; 3], attenuation: [0.0, 0.0, 1.0] });
+        let out = render_bytes(&b.finish(), &RenderOptions::default()).unwrap();
+        assert!(out.image.pixels.iter().all(|p| *p == [0.0; 3]));
+    }
+}
