@@ -1,9 +1,10 @@
 //! SEMANTICS.md rules, one test each, checked on the compiled blob.
 
-use formats::{AlignedBuf, Blob, BsdfNode, ColorSource, Light, Renderer, Intersector};
+use formats::{AlignedBuf, Blob, BsdfNode, ColorSource, Intersector, Light, Renderer};
 use kiln_tests::{compile_err, compile_ok, compile_text};
 
-const TRI: &str = r#"<triangle><vertex v="0 0 0"/><vertex v="1 0 0"/><vertex v="0 1 0"/></triangle>"#;
+const TRI: &str =
+    r#"<triangle><vertex v="0 0 0"/><vertex v="1 0 0"/><vertex v="0 1 0"/></triangle>"#;
 
 fn with_blob<R>(out: &scenec::Output, f: impl FnOnce(&Blob) -> R) -> R {
     let buf = AlignedBuf::new(&out.blob);
@@ -23,7 +24,11 @@ fn transformation_children_multiply_left_to_right() {
     );
     let (_, out) = compile_ok(&xml);
     with_blob(&out, |b| {
-        assert!(close(b.triangles[0].v[0], [0.0, 1.0, 0.0]), "{:?}", b.triangles[0]);
+        assert!(
+            close(b.triangles[0].v[0], [0.0, 1.0, 0.0]),
+            "{:?}",
+            b.triangles[0]
+        );
         assert!(close(b.triangles[0].v[1], [0.0, 2.0, 0.0]));
     });
 }
@@ -35,7 +40,9 @@ fn transformations_anywhere_among_children_apply_to_all_geometry() {
     );
     let (_, out) = compile_ok(&xml);
     // T * S: scale first, then translate.
-    with_blob(&out, |b| assert!(close(b.triangles[0].v[1], [2.0, 0.0, 5.0])));
+    with_blob(&out, |b| {
+        assert!(close(b.triangles[0].v[1], [2.0, 0.0, 5.0]))
+    });
 }
 
 #[test]
@@ -45,7 +52,9 @@ fn world_is_parent_times_local() {
            <triangleMesh><transformation><scale scale="3"/></transformation>{TRI}</triangleMesh></sceneGraphNode></scene>"#
     );
     let (_, out) = compile_ok(&xml);
-    with_blob(&out, |b| assert!(close(b.triangles[0].v[1], [13.0, 0.0, 0.0])));
+    with_blob(&out, |b| {
+        assert!(close(b.triangles[0].v[1], [13.0, 0.0, 0.0]))
+    });
 }
 
 #[test]
@@ -55,9 +64,17 @@ fn rotations_are_right_handed_in_degrees() {
         (r#"<rotationY angle="90"/>"#, [0.0, 1.0, 0.0]),
         (r#"<rotation angle="90" axis="0 0 2"/>"#, [-1.0, 0.0, 0.0]), // y -> -x, axis normalised
     ] {
-        let xml = format!(r#"<scene><triangleMesh><transformation>{op}</transformation>{TRI}</triangleMesh></scene>"#);
+        let xml = format!(
+            r#"<scene><triangleMesh><transformation>{op}</transformation>{TRI}</triangleMesh></scene>"#
+        );
         let (_, out) = compile_ok(&xml);
-        with_blob(&out, |b| assert!(close(b.triangles[0].v[2], expect), "{op}: {:?}", b.triangles[0].v[2]));
+        with_blob(&out, |b| {
+            assert!(
+                close(b.triangles[0].v[2], expect),
+                "{op}: {:?}",
+                b.triangles[0].v[2]
+            )
+        });
     }
 }
 
@@ -76,7 +93,11 @@ fn mirroring_keeps_the_front_face_and_normals_use_inverse_transpose() {
         assert!(close(geometric_normal(&b.triangles[0]), [0.0, 0.0, 1.0]));
         // The normal (1,1,1) under diag(-1,2,1)^-T = diag(-1, 1/2, 1), normalised.
         let n = glam::Vec3::new(-1.0, 0.5, 1.0).normalize().to_array();
-        assert!(b.shading[0].n.iter().any(|v| close(*v, n)), "{:?}", b.shading[0].n);
+        assert!(
+            b.shading[0].n.iter().any(|v| close(*v, n)),
+            "{:?}",
+            b.shading[0].n
+        );
     });
 }
 
@@ -112,10 +133,13 @@ fn nearest_material_binding_wins_and_unbound_geometry_gets_the_default() {
     let (diags, out) = compile_ok(&xml);
     assert!(diags.contains("default diffuse albedo 0.5"), "{diags}");
     with_blob(&out, |b| {
-        let albedo = |i: usize| match &b.manifest.materials[b.tri_info[i].material as usize].nodes[0] {
-            BsdfNode::Diffuse { albedo: ColorSource::Const(c) } => *c,
-            n => panic!("{n:?}"),
-        };
+        let albedo =
+            |i: usize| match &b.manifest.materials[b.tri_info[i].material as usize].nodes[0] {
+                BsdfNode::Diffuse {
+                    albedo: ColorSource::Const(c),
+                } => *c,
+                n => panic!("{n:?}"),
+            };
         assert_eq!(albedo(0), [0.8, 0.0, 0.0]);
         assert_eq!(albedo(1), [0.0, 0.0, 0.8]);
         assert_eq!(albedo(2), [0.5, 0.5, 0.5]);
@@ -124,8 +148,10 @@ fn nearest_material_binding_wins_and_unbound_geometry_gets_the_default() {
 
 #[test]
 fn zero_area_triangles_are_dropped_with_one_counting_warning() {
-    let degenerate = r#"<triangle><vertex v="0 0 0"/><vertex v="1 1 1"/><vertex v="2 2 2"/></triangle>"#;
-    let xml = format!(r#"<scene><triangleMesh>{TRI}{degenerate}{degenerate}</triangleMesh></scene>"#);
+    let degenerate =
+        r#"<triangle><vertex v="0 0 0"/><vertex v="1 1 1"/><vertex v="2 2 2"/></triangle>"#;
+    let xml =
+        format!(r#"<scene><triangleMesh>{TRI}{degenerate}{degenerate}</triangleMesh></scene>"#);
     let (diags, out) = compile_ok(&xml);
     assert!(diags.contains("2 zero-area triangles dropped"), "{diags}");
     assert_eq!(out.triangles, 1);
@@ -158,11 +184,19 @@ fn area_light_radiance_is_power_over_pi_area() {
         </light></scene>"#;
     let (_, out) = compile_ok(xml);
     with_blob(&out, |b| match b.manifest.lights[0] {
-        Light::Area { radiance, area, count, .. } => {
+        Light::Area {
+            radiance,
+            area,
+            count,
+            ..
+        } => {
             assert!((area - 4.0).abs() < 1e-6);
             assert_eq!(count, 2);
             let pi = std::f32::consts::PI;
-            assert!(close(radiance, [10.0 / (4.0 * pi), 20.0 / (4.0 * pi), 30.0 / (4.0 * pi)]));
+            assert!(close(
+                radiance,
+                [10.0 / (4.0 * pi), 20.0 / (4.0 * pi), 30.0 / (4.0 * pi)]
+            ));
             // Without a material the light reflects nothing.
             let m = &b.manifest.materials[b.tri_info[0].material as usize];
             assert_eq!(m.nodes[m.root as usize], BsdfNode::Sum(vec![]));
@@ -173,26 +207,56 @@ fn area_light_radiance_is_power_over_pi_area() {
 
 #[test]
 fn defaults_fill_in() {
-    let (_, out) = compile_ok(&format!("<scene><triangleMesh>{TRI}</triangleMesh></scene>"));
+    let (_, out) = compile_ok(&format!(
+        "<scene><triangleMesh>{TRI}</triangleMesh></scene>"
+    ));
     with_blob(&out, |b| {
         let m = &b.manifest;
         assert_eq!(m.renderer, Renderer::Raycasting);
         assert_eq!(m.intersector, Intersector::Bvh);
-        assert_eq!((m.camera.width, m.camera.height, m.camera.fov_y_deg), (256, 256, 60.0));
-        assert_eq!((m.camera.eye, m.camera.forward, m.camera.up), ([0.0; 3], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]));
+        assert_eq!(
+            (m.camera.width, m.camera.height, m.camera.fov_y_deg),
+            (256, 256, 60.0)
+        );
+        assert_eq!(
+            (m.camera.eye, m.camera.forward, m.camera.up),
+            ([0.0; 3], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0])
+        );
         // right = w x up = z x y = -x
         assert_eq!(m.camera.right, [-1.0, 0.0, 0.0]);
     });
-    let (_, out) = compile_ok(r#"<scene><renderer type="pathtracing"/><light type="spot"/></scene>"#);
+    let (_, out) =
+        compile_ok(r#"<scene><renderer type="pathtracing"/><light type="spot"/></scene>"#);
     with_blob(&out, |b| {
-        assert_eq!(b.manifest.renderer, Renderer::Pathtracing { samples_per_pixel: 16, direct_only: false });
+        assert_eq!(
+            b.manifest.renderer,
+            Renderer::Pathtracing {
+                samples_per_pixel: 16,
+                direct_only: false
+            }
+        );
         assert_eq!(
             b.manifest.lights[0],
-            Light::Spot { position: [0.0; 3], direction: [0.0, 0.0, 1.0], power: [1.0; 3], cutoff_deg: 45.0, sharpness: 0.0, attenuation: [0.0, 0.0, 1.0] }
+            Light::Spot {
+                position: [0.0; 3],
+                direction: [0.0, 0.0, 1.0],
+                power: [1.0; 3],
+                cutoff_deg: 45.0,
+                sharpness: 0.0,
+                attenuation: [0.0, 0.0, 1.0]
+            }
         );
     });
     let (_, out) = compile_ok(r#"<scene><renderer type="recursiveRaytracing"/></scene>"#);
-    with_blob(&out, |b| assert_eq!(b.manifest.renderer, Renderer::RecursiveRaytracing { max_depth: 5, samples_per_pixel: 1 }));
+    with_blob(&out, |b| {
+        assert_eq!(
+            b.manifest.renderer,
+            Renderer::RecursiveRaytracing {
+                max_depth: 5,
+                samples_per_pixel: 1
+            }
+        )
+    });
 }
 
 #[test]
@@ -201,7 +265,13 @@ fn auto_camera_fits_the_bounding_box_tightly() {
         <triangleMesh><polygon><vertex v="-1 -1 0"/><vertex v="1 -1 0"/><vertex v="1 1 0"/><vertex v="-1 1 0"/></polygon></triangleMesh></scene>"#;
     let (_, out) = compile_ok(xml);
     // A flat 2x2 square at z=0 seen along +z with a 90 degree fov: eye at z = -1.
-    with_blob(&out, |b| assert!(close(b.manifest.camera.eye, [0.0, 0.0, -1.0]), "{:?}", b.manifest.camera.eye));
+    with_blob(&out, |b| {
+        assert!(
+            close(b.manifest.camera.eye, [0.0, 0.0, -1.0]),
+            "{:?}",
+            b.manifest.camera.eye
+        )
+    });
 }
 
 #[test]
@@ -228,7 +298,10 @@ fn warnings_for_aliases_unused_preloads_power_zero_energy_gain_and_ignored_ref_c
     }
     with_blob(out.as_ref().unwrap(), |b| {
         assert!(b.manifest.lights.is_empty());
-        assert!(b.manifest.textures.is_empty(), "an unused preload is not loaded");
+        assert!(
+            b.manifest.textures.is_empty(),
+            "an unused preload is not loaded"
+        );
     });
 }
 
@@ -277,13 +350,20 @@ fn textured_faces_need_texture_coordinates() {
     );
     let (d, out) = compile_text(&xml, &[("t.png", &png)]);
     assert!(out.is_none());
-    assert!(d.contains("a textured face has no texture coordinates"), "{d}");
+    assert!(
+        d.contains("a textured face has no texture coordinates"),
+        "{d}"
+    );
 }
 
 fn make_png() -> Vec<u8> {
     let mut bytes = Vec::new();
     let img = image::RgbImage::from_pixel(2, 2, image::Rgb([255, 0, 0]));
-    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png).unwrap();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .unwrap();
     bytes
 }
 
@@ -301,9 +381,12 @@ fn albedo_textures_are_srgb_decoded_and_cached_once_per_file_and_type() {
     let (d, out) = compile_text(&xml, &[("t.png", &png)]);
     let out = out.unwrap_or_else(|| panic!("{d}"));
     with_blob(&out, |b| {
-        assert_eq!(b.manifest.textures.len(), 1, "one texture for one (file, type)");
+        assert_eq!(
+            b.manifest.textures.len(),
+            1,
+            "one texture for one (file, type)"
+        );
         assert_eq!(b.texels.len(), 4);
         assert_eq!(b.texels[0].rgba, [1.0, 0.0, 0.0, 1.0]);
     });
 }
-

@@ -11,7 +11,11 @@ fn check_ok(dir: &str, prefix: &str) {
     for f in files {
         let (diags, out) = compile(&f);
         let out = out.unwrap_or_else(|| panic!("{} should compile:\n{diags}", f.display()));
-        let text = if diags.is_empty() { out.ir_text } else { format!("{}\n--- diagnostics ---\n{diags}", out.ir_text) };
+        let text = if diags.is_empty() {
+            out.ir_text
+        } else {
+            format!("{}\n--- diagnostics ---\n{diags}", out.ir_text)
+        };
         insta::assert_snapshot!(format!("{prefix}{}", stem(&f)), text);
     }
 }
@@ -32,8 +36,16 @@ fn err_cases_fail_with_located_messages() {
     assert!(files.len() >= 25, "only {} error cases", files.len());
     for f in files {
         let (diags, out) = compile(&f);
-        assert!(out.is_none(), "{} should fail, compiled instead:\n{diags}", f.display());
-        assert!(diags.contains("error"), "{}: no error in\n{diags}", f.display());
+        assert!(
+            out.is_none(),
+            "{} should fail, compiled instead:\n{diags}",
+            f.display()
+        );
+        assert!(
+            diags.contains("error"),
+            "{}: no error in\n{diags}",
+            f.display()
+        );
         insta::assert_snapshot!(format!("err-{}", stem(&f)), diags);
     }
 }

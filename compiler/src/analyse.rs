@@ -1,9 +1,17 @@
 //! Stage 5: the feature set, which effects the compiled scene needs, so the
 //! kernel can run code specialised to exactly these.
 
-use formats::{BsdfNode, ColorSource, FeatureSet, Intersector, Light, Material, ScalarSource, TriShading, SHADING_HAS_NORMALS, SHADING_HAS_UVS};
+use formats::{
+    BsdfNode, ColorSource, FeatureSet, Intersector, Light, Material, ScalarSource, TriShading,
+    SHADING_HAS_NORMALS, SHADING_HAS_UVS,
+};
 
-pub fn features(materials: &[Material], lights: &[Light], shading: &[TriShading], intersector: Intersector) -> FeatureSet {
+pub fn features(
+    materials: &[Material],
+    lights: &[Light],
+    shading: &[TriShading],
+    intersector: Intersector,
+) -> FeatureSet {
     let mut f = FeatureSet::EMPTY;
     for m in materials {
         for n in &m.nodes {
@@ -16,11 +24,15 @@ pub fn features(materials: &[Material], lights: &[Light], shading: &[TriShading]
                 }
                 BsdfNode::Phong { albedo, sharpness } => {
                     f.insert(FeatureSet::PHONG);
-                    if matches!(albedo, ColorSource::Texture { .. }) || matches!(sharpness, ScalarSource::Texture { .. }) {
+                    if matches!(albedo, ColorSource::Texture { .. })
+                        || matches!(sharpness, ScalarSource::Texture { .. })
+                    {
                         f.insert(FeatureSet::TEXTURE);
                     }
                 }
-                BsdfNode::Sum(children) if children.is_empty() => f.insert(FeatureSet::NULL_MATERIAL),
+                BsdfNode::Sum(children) if children.is_empty() => {
+                    f.insert(FeatureSet::NULL_MATERIAL)
+                }
                 BsdfNode::Sum(_) => f.insert(FeatureSet::SUM),
                 BsdfNode::NormalMap { .. } => f.insert(FeatureSet::NORMAL_MAP),
                 BsdfNode::BumpMap { .. } => f.insert(FeatureSet::BUMP_MAP),

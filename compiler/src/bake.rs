@@ -83,7 +83,15 @@ pub struct BakeInputs<'a> {
 }
 
 pub fn bake(ir: &Ir, inputs: &BakeInputs, diags: &mut Diagnostics) -> Baked {
-    let mut b = Baker { ir, inputs, diags, out: Baked::default(), inline: HashMap::new(), counts: HashMap::new(), default_uses: Vec::new() };
+    let mut b = Baker {
+        ir,
+        inputs,
+        diags,
+        out: Baked::default(),
+        inline: HashMap::new(),
+        counts: HashMap::new(),
+        default_uses: Vec::new(),
+    };
     let mut total: u64 = 0;
     for &r in &ir.roots {
         total = total.saturating_add(b.count(r));
@@ -97,9 +105,16 @@ pub fn bake(ir: &Ir, inputs: &BakeInputs, diags: &mut Diagnostics) -> Baked {
     }
     if total > MAX_TRIANGLES {
         b.diags.push(
-            Diagnostic::error(format!("the scene expands to {total} triangles, more than the limit of {MAX_TRIANGLES}"))
-                .at(ir.roots.first().map_or(Span::default(), |r| ir.nodes[*r].span), "instancing multiplies geometry")
-                .help("instance fewer copies, or simplify the meshes"),
+            Diagnostic::error(format!(
+                "the scene expands to {total} triangles, more than the limit of {MAX_TRIANGLES}"
+            ))
+            .at(
+                ir.roots
+                    .first()
+                    .map_or(Span::default(), |r| ir.nodes[*r].span),
+                "instancing multiplies geometry",
+            )
+            .help("instance fewer copies, or simplify the meshes"),
         );
         return b.out;
     }
@@ -110,7 +125,10 @@ pub fn bake(ir: &Ir, inputs: &BakeInputs, diags: &mut Diagnostics) -> Baked {
         b.visit(r, DMat4::IDENTITY, MatKey::Default, None, &mut Vec::new());
     }
     for (i, l) in ir.lights.iter().enumerate() {
-        if let LightIr::Area { geometry, material, .. } = l {
+        if let LightIr::Area {
+            geometry, material, ..
+        } = l
+        {
             let key = material.map_or(MatKey::Null, MatKey::Bound);
             for &g in geometry {
                 b.visit(g, DMat4::IDENTITY, key, Some(i as u32), &mut Vec::new());
@@ -122,7 +140,11 @@ pub fn bake(ir: &Ir, inputs: &BakeInputs, diags: &mut Diagnostics) -> Baked {
         b.diags.push(
             Diagnostic::warning(format!(
                 "{} without a material get the default diffuse albedo 0.5",
-                if n == 1 { "1 mesh".to_string() } else { format!("{n} meshes") }
+                if n == 1 {
+                    "1 mesh".to_string()
+                } else {
+                    format!("{n} meshes")
+                }
             ))
             .at(first, "no material bound here or above")
             .help("bind one with a `<material>` child of the mesh or of a node above it"),
@@ -164,7 +186,10 @@ impl Baker<'_, '_> {
         let node = &self.ir.nodes[h];
         let mut c: u64 = 0;
         if let NodeKind::Mesh { faces, .. } = &node.kind {
-            c = faces.iter().map(|f| f.vertices.len().saturating_sub(2) as u64).sum();
+            c = faces
+                .iter()
+                .map(|f| f.vertices.len().saturating_sub(2) as u64)
+                .sum();
             if let Some(m) = self.inputs.objs.get(&h) {
                 c += m.faces.len() as u64;
             }
@@ -176,13 +201,32 @@ impl Baker<'_, '_> {
         c
     }
 
-    fn visit(&mut self, h: Handle<Node>, parent: DMat4, binding: MatKey, light: Option<u32>, path: &mut Vec<String>) {
+    fn visit(
+        &mut self,
+        h: Handle<Node>,
+        parent: DMat4,
+        binding: MatKey,
+        light: Option<u32>,
+        path: &mut Vec<String>,
+    ) {
         let node = &self.ir.nodes[h];
         let world = parent * node.local;
         let key = node.material.map_or(binding, MatKey::Bound);
         path.push(match &node.id {
-            Some(id) => format!("{}#{id}", if matches!(node.kind, NodeKind::Group) { "sceneGraphNode" } else { "triangleMesh" }),
-            None => (if matches!(node.kind, NodeKind::Group) { "sceneGraphNode" } else { "triangleMesh" }).to_string(),
+            Some(id) => format!(
+                "{}#{id}",
+                if matches!(node.kind, NodeKind::Group) {
+                    "sceneGraphNode"
+                } else {
+                    "triangleMesh"
+                }
+            ),
+            None => (if matches!(node.kind, NodeKind::Group) {
+                "sceneGraphNode"
+            } else {
+                "triangleMesh"
+            })
+            .to_string(),
         });
         if let NodeKind::Mesh { faces, obj } = &node.kind {
             self.mesh(h, faces, obj.as_ref(), world, key, light, path.join(" > "));
@@ -194,7 +238,16 @@ impl Baker<'_, '_> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn mesh(&mut self, h: Handle<Node>, faces: &[Face], obj: Option<&ObjRef>, world: DMat4, key: MatKey, light: Option<u32>, path: String) {
+    fn mesh(
+        &mut self,
+        h: Handle<Node>,
+        faces: &[Face],
+        obj: Option<&ObjRef>,
+        world: DMat4,
+        key: MatKey,
+        light: Option<u32>,
+        path: String,
+    ) {
         let node_span = self.ir.nodes[h].span;
         let det = world.determinant();
         if !det.is_finite() || det.abs() < 1e-300 {
@@ -216,7 +269,10 @@ impl Baker<'_, '_> {
         // Inline faces.
         if !faces.is_empty() {
             if needs_uv {
-                if let Some(f) = faces.iter().find(|f| f.vertices.first().is_some_and(|v| v.t.is_none())) {
+                if let Some(f) = faces
+                    .iter()
+                    .find(|f| f.vertices.first().is_some_and(|v| v.t.is_none()))
+                {
                     self.no_uv_error(f.span, key, &path);
                     return;
                 }
@@ -251,9 +307,14 @@ impl Baker<'_, '_> {
                 .par_iter()
                 .with_min_len(4096)
                 .map(|f| {
-                    let p = f.p.map(|i| DVec3::from(mesh.positions[i as usize].map(f64::from)));
-                    let n = f.n.map(|n| n.map(|i| DVec3::from(mesh.normals[i as usize].map(f64::from))));
-                    let t = f.t.map(|t| t.map(|i| DVec2::from(mesh.texcoords[i as usize].map(f64::from))));
+                    let p =
+                        f.p.map(|i| DVec3::from(mesh.positions[i as usize].map(f64::from)));
+                    let n = f
+                        .n
+                        .map(|n| n.map(|i| DVec3::from(mesh.normals[i as usize].map(f64::from))));
+                    let t = f
+                        .t
+                        .map(|t| t.map(|i| DVec2::from(mesh.texcoords[i as usize].map(f64::from))));
                     xf.apply(&LocalTri { p, n, t })
                 })
                 .collect();
@@ -270,7 +331,10 @@ impl Baker<'_, '_> {
             }
         }
         let count = self.out.triangles.len() - first;
-        if self.out.triangles[first..].iter().any(|t| !t.v.iter().flatten().all(|x| x.is_finite())) {
+        if self.out.triangles[first..]
+            .iter()
+            .any(|t| !t.v.iter().flatten().all(|x| x.is_finite()))
+        {
             self.diags.push(
                 Diagnostic::error("vertex coordinates overflow 32-bit floats after the transform")
                     .at(node_span, "here")
@@ -278,7 +342,15 @@ impl Baker<'_, '_> {
                     .note(format!("in {path}")),
             );
         }
-        self.out.instances.push(Instance { path, node: h, material: key, light, world, first, count });
+        self.out.instances.push(Instance {
+            path,
+            node: h,
+            material: key,
+            light,
+            world,
+            first,
+            count,
+        });
     }
 
     fn no_uv_error(&mut self, span: Span, key: MatKey, path: &str) {
@@ -335,7 +407,11 @@ struct Xform {
 impl Xform {
     fn new(m: DMat4) -> Xform {
         let m3 = DMat3::from_mat4(m);
-        Xform { m, normal: m3.inverse().transpose(), mirror: m3.determinant() < 0.0 }
+        Xform {
+            m,
+            normal: m3.inverse().transpose(),
+            mirror: m3.determinant() < 0.0,
+        }
     }
 
     /// The stored triangle, or `None` when it has zero area as stored.
@@ -355,7 +431,8 @@ impl Xform {
         }
         let q = p.map(|v| v.as_dvec3());
         let cross = (q[1] - q[0]).cross(q[2] - q[0]);
-        if !(cross.length_squared() > 0.0) {
+        let area2 = cross.length_squared();
+        if area2.is_nan() || area2 <= 0.0 {
             return None;
         }
         let mut flags = 0;
@@ -375,6 +452,16 @@ impl Xform {
             suv = uv.map(|t| t.as_vec2().to_array());
             flags |= SHADING_HAS_UVS;
         }
-        Some((Triangle { v: p.map(|v| v.to_array()) }, TriShading { n: sn, uv: suv, flags }, flat))
+        Some((
+            Triangle {
+                v: p.map(|v| v.to_array()),
+            },
+            TriShading {
+                n: sn,
+                uv: suv,
+                flags,
+            },
+            flat,
+        ))
     }
 }

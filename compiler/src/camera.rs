@@ -41,7 +41,10 @@ mod tests {
 
     #[test]
     fn auto_fits_a_unit_cube_tightly() {
-        let c = CameraIr { fov: 90.0, ..CameraIr::default() };
+        let c = CameraIr {
+            fov: 90.0,
+            ..CameraIr::default()
+        };
         let eye = auto_eye(&c, (DVec3::splat(-1.0), DVec3::splat(1.0)));
         // The near face corners (z = -1, |x| = |y| = 1) sit exactly on the
         // 45-degree frustum planes: z - eye.z = 1.
@@ -50,16 +53,28 @@ mod tests {
 
     #[test]
     fn auto_can_move_forward() {
-        let c = CameraIr { fov: 90.0, eye: DVec3::new(0.0, 0.0, -100.0), ..CameraIr::default() };
+        let c = CameraIr {
+            fov: 90.0,
+            eye: DVec3::new(0.0, 0.0, -100.0),
+            ..CameraIr::default()
+        };
         let eye = auto_eye(&c, (DVec3::splat(-1.0), DVec3::splat(1.0)));
         assert!((eye.z + 2.0).abs() < 1e-12);
     }
 
     #[test]
     fn basis_is_orthonormal() {
-        let c = CameraIr { view: DVec3::new(1.0, -1.0, 0.5), up: DVec3::new(0.1, 1.0, 0.0), ..CameraIr::default() };
+        let c = CameraIr {
+            view: DVec3::new(1.0, -1.0, 0.5),
+            up: DVec3::new(0.1, 1.0, 0.0),
+            ..CameraIr::default()
+        };
         let (w, r, u) = basis(&c);
-        assert!((w.length() - 1.0).abs() < 1e-12 && (r.length() - 1.0).abs() < 1e-12 && (u.length() - 1.0).abs() < 1e-12);
+        assert!(
+            (w.length() - 1.0).abs() < 1e-12
+                && (r.length() - 1.0).abs() < 1e-12
+                && (u.length() - 1.0).abs() < 1e-12
+        );
         assert!(w.dot(r).abs() < 1e-12 && w.dot(u).abs() < 1e-12 && r.dot(u).abs() < 1e-12);
         assert!(u.dot(c.up) > 0.0);
     }

@@ -20,7 +20,11 @@ pub struct Span {
 
 impl Span {
     pub fn new(file: FileId, range: Range<usize>) -> Span {
-        Span { file, start: range.start as u32, end: range.end as u32 }
+        Span {
+            file,
+            start: range.start as u32,
+            end: range.end as u32,
+        }
     }
     pub fn range(self) -> Range<usize> {
         self.start as usize..self.end as usize
@@ -64,7 +68,10 @@ impl Diagnostic {
         }
     }
     pub fn warning(message: impl Into<String>) -> Diagnostic {
-        Diagnostic { severity: Severity::Warning, ..Diagnostic::error(message) }
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(message)
+        }
     }
     pub fn at(mut self, span: Span, label: impl Into<String>) -> Diagnostic {
         self.primary = Some((span, label.into()));
@@ -95,10 +102,16 @@ impl Sources {
         FileId(self.files.add(name, text) as u32)
     }
     pub fn text(&self, id: FileId) -> &str {
-        self.files.get(id.0 as usize).map(|f| f.source().as_str()).unwrap_or("")
+        self.files
+            .get(id.0 as usize)
+            .map(|f| f.source().as_str())
+            .unwrap_or("")
     }
     pub fn name(&self, id: FileId) -> &str {
-        self.files.get(id.0 as usize).map(|f| f.name().as_str()).unwrap_or("")
+        self.files
+            .get(id.0 as usize)
+            .map(|f| f.name().as_str())
+            .unwrap_or("")
     }
     /// 1-based line and column of a byte offset.
     pub fn line_col(&self, span: Span) -> (usize, usize) {
@@ -121,10 +134,16 @@ impl Diagnostics {
         self.list.push(d);
     }
     pub fn error_count(&self) -> usize {
-        self.list.iter().filter(|d| d.severity == Severity::Error).count()
+        self.list
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+            .count()
     }
     pub fn warning_count(&self) -> usize {
-        self.list.iter().filter(|d| d.severity == Severity::Warning).count()
+        self.list
+            .iter()
+            .filter(|d| d.severity == Severity::Warning)
+            .count()
     }
     pub fn has_errors(&self) -> bool {
         self.error_count() > 0
@@ -137,7 +156,11 @@ impl Diagnostics {
         let mut out = String::new();
         // In file order; messages without a location last.
         let mut sorted: Vec<&Diagnostic> = self.list.iter().collect();
-        sorted.sort_by_key(|d| d.primary.as_ref().map_or((u32::MAX, u32::MAX), |(s, _)| (s.file.0, s.start)));
+        sorted.sort_by_key(|d| {
+            d.primary
+                .as_ref()
+                .map_or((u32::MAX, u32::MAX), |(s, _)| (s.file.0, s.start))
+        });
         for d in sorted {
             let cs = to_codespan(d);
             if color {
@@ -238,13 +261,15 @@ fn levenshtein(a: &str, b: &str) -> usize {
     for (i, row) in d.iter_mut().enumerate() {
         row[0] = i;
     }
-    for j in 0..=b.len() {
-        d[0][j] = j;
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j;
     }
     for i in 1..=a.len() {
         for j in 1..=b.len() {
             let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut v = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            let mut v = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
             if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
                 v = v.min(d[i - 2][j - 2] + 1);
             }
@@ -260,8 +285,14 @@ mod tests {
 
     #[test]
     fn nearest_finds_misspellings() {
-        assert_eq!(nearest("atenuation", ["attenuation", "power"]), Some("attenuation"));
-        assert_eq!(nearest("attenutation", ["attenuation", "power"]), Some("attenuation"));
+        assert_eq!(
+            nearest("atenuation", ["attenuation", "power"]),
+            Some("attenuation")
+        );
+        assert_eq!(
+            nearest("attenutation", ["attenuation", "power"]),
+            Some("attenuation")
+        );
         assert_eq!(nearest("Camera", ["camera", "light"]), Some("camera"));
         assert_eq!(nearest("zzzz", ["camera", "light"]), None);
         assert_eq!(nearest("widht", ["width", "height"]), Some("width"));

@@ -38,7 +38,17 @@ pub fn usage_of(space: ColorSpace) -> Usage {
 
 /// Builds manifest materials, textures, lights and per-triangle info.
 pub fn emit(ir: &Ir, baked: &Baked, images: &Images, diags: &mut Diagnostics) -> Emitted {
-    let mut e = Emitter { ir, images, materials: Vec::new(), mat_index: HashMap::new(), textures: Vec::new(), tex_index: HashMap::new(), texels: Vec::new(), texel_offset: HashMap::new(), diags };
+    let mut e = Emitter {
+        ir,
+        images,
+        materials: Vec::new(),
+        mat_index: HashMap::new(),
+        textures: Vec::new(),
+        tex_index: HashMap::new(),
+        texels: Vec::new(),
+        texel_offset: HashMap::new(),
+        diags,
+    };
     let mut tri_info = Vec::with_capacity(baked.keys.len());
     let mut last: Option<(MatKey, u32)> = None;
     for &(key, light) in &baked.keys {
@@ -94,16 +104,26 @@ impl Emitter<'_, '_> {
         if let Some(&i) = self.mat_index.get(&key) {
             return i;
         }
-        let mut flat = Flat { nodes: Vec::new(), memo: HashMap::new() };
+        let mut flat = Flat {
+            nodes: Vec::new(),
+            memo: HashMap::new(),
+        };
         let (name, root) = match key {
             MatKey::Default => (
                 "default (diffuse 0.5)".to_string(),
-                flat.push(BsdfNode::Diffuse { albedo: ColorSource::Const([DEFAULT_DIFFUSE_ALBEDO as f32; 3]) }),
+                flat.push(BsdfNode::Diffuse {
+                    albedo: ColorSource::Const([DEFAULT_DIFFUSE_ALBEDO as f32; 3]),
+                }),
             ),
-            MatKey::Null => ("none (area light reflects nothing)".to_string(), flat.push(BsdfNode::Sum(Vec::new()))),
+            MatKey::Null => (
+                "none (area light reflects nothing)".to_string(),
+                flat.push(BsdfNode::Sum(Vec::new())),
+            ),
             MatKey::Bound(h) => {
                 let m = &self.ir.materials[h];
-                let name = m.id.clone().unwrap_or_else(|| format!("anonymous material {}", h.index()));
+                let name =
+                    m.id.clone()
+                        .unwrap_or_else(|| format!("anonymous material {}", h.index()));
                 let root = self.flatten_material(h, &mut flat);
                 let gain = self.max_albedo(&self.ir.materials[h].items);
                 if gain > 1.0 + 1e-9 && lobe_count(self.ir, &self.ir.materials[h].items) > 1 {
@@ -117,7 +137,11 @@ impl Emitter<'_, '_> {
             }
         };
         let i = self.materials.len() as u32;
-        self.materials.push(Material { name, nodes: flat.nodes, root });
+        self.materials.push(Material {
+            name,
+            nodes: flat.nodes,
+            root,
+        });
         self.mat_index.insert(key, i);
         i
     }
@@ -160,9 +184,15 @@ impl Emitter<'_, '_> {
                 let albedo = self.color(p.albedo);
                 let sharpness = match p.sharpness {
                     ScalarIr::Const(v) => ScalarSource::Const(v as f32),
-                    ScalarIr::Texture { texture, channel, scale } => {
-                        ScalarSource::Texture { texture: self.texture(texture), channel, scale: scale as f32 }
-                    }
+                    ScalarIr::Texture {
+                        texture,
+                        channel,
+                        scale,
+                    } => ScalarSource::Texture {
+                        texture: self.texture(texture),
+                        channel,
+                        scale: scale as f32,
+                    },
                 };
                 let i = flat.push(BsdfNode::Phong { albedo, sharpness });
                 flat.memo.insert((2, h.index() as u32), i);
@@ -176,9 +206,18 @@ impl Emitter<'_, '_> {
                         let texture = self.texture(*texture);
                         flat.push(BsdfNode::NormalMap { texture, inner })
                     }
-                    FrameIr::BumpMap { texture, scale, channel } => {
+                    FrameIr::BumpMap {
+                        texture,
+                        scale,
+                        channel,
+                    } => {
                         let texture = self.texture(*texture);
-                        flat.push(BsdfNode::BumpMap { texture, scale: *scale as f32, channel: *channel, inner })
+                        flat.push(BsdfNode::BumpMap {
+                            texture,
+                            scale: *scale as f32,
+                            channel: *channel,
+                            inner,
+                        })
                     }
                 }
             }
@@ -188,7 +227,9 @@ impl Emitter<'_, '_> {
     fn color(&mut self, c: ColorIr) -> ColorSource {
         match c {
             ColorIr::Const(v) => ColorSource::Const(v.as_vec3().to_array()),
-            ColorIr::Texture(t) => ColorSource::Texture { texture: self.texture(t) },
+            ColorIr::Texture(t) => ColorSource::Texture {
+                texture: self.texture(t),
+            },
         }
     }
 
@@ -209,7 +250,9 @@ impl Emitter<'_, '_> {
             None => {
                 let o = self.texels.len() as u64;
                 match img {
-                    Some(i) => self.texels.extend(i.texels.iter().map(|&rgba| Texel { rgba })),
+                    Some(i) => self
+                        .texels
+                        .extend(i.texels.iter().map(|&rgba| Texel { rgba })),
                     None => self.texels.push(Texel { rgba: [0.0; 4] }),
                 }
                 self.texel_offset.insert((t.path.clone(), usage), o);
@@ -261,7 +304,12 @@ fn lobe_count(ir: &Ir, items: &[BsdfIr]) -> usize {
 }
 
 /// Manifest lights and the emitter CDF section.
-fn lights(ir: &Ir, baked: &Baked, tri_info: &[TriInfo], diags: &mut Diagnostics) -> (Vec<Light>, Vec<EmitterTri>) {
+fn lights(
+    ir: &Ir,
+    baked: &Baked,
+    tri_info: &[TriInfo],
+    diags: &mut Diagnostics,
+) -> (Vec<Light>, Vec<EmitterTri>) {
     let f3 = |v: glam::DVec3| v.as_vec3().to_array();
     // Triangles of each area light, in order.
     let mut per_light: Vec<Vec<u32>> = vec![Vec::new(); ir.lights.len()];
@@ -274,8 +322,25 @@ fn lights(ir: &Ir, baked: &Baked, tri_info: &[TriInfo], diags: &mut Diagnostics)
     let mut emitters = Vec::new();
     for (li, l) in ir.lights.iter().enumerate() {
         out.push(match *l {
-            LightIr::Point { position, power, attenuation, .. } => Light::Point { position: f3(position), power: f3(power), attenuation: f3(attenuation) },
-            LightIr::Spot { position, direction, power, cutoff, sharpness, attenuation, .. } => Light::Spot {
+            LightIr::Point {
+                position,
+                power,
+                attenuation,
+                ..
+            } => Light::Point {
+                position: f3(position),
+                power: f3(power),
+                attenuation: f3(attenuation),
+            },
+            LightIr::Spot {
+                position,
+                direction,
+                power,
+                cutoff,
+                sharpness,
+                attenuation,
+                ..
+            } => Light::Spot {
                 position: f3(position),
                 direction: f3(direction),
                 power: f3(power),
@@ -283,18 +348,30 @@ fn lights(ir: &Ir, baked: &Baked, tri_info: &[TriInfo], diags: &mut Diagnostics)
                 sharpness: sharpness as f32,
                 attenuation: f3(attenuation),
             },
-            LightIr::Directional { direction, power, .. } => Light::Directional { direction: f3(direction), irradiance: f3(power) },
-            LightIr::Area { power, attenuation, span, .. } => {
+            LightIr::Directional {
+                direction, power, ..
+            } => Light::Directional {
+                direction: f3(direction),
+                irradiance: f3(power),
+            },
+            LightIr::Area {
+                power,
+                attenuation,
+                span,
+                ..
+            } => {
                 let tris = &per_light[li];
                 let areas: Vec<f64> = tris
                     .iter()
                     .map(|&t| {
-                        let v = baked.triangles[t as usize].v.map(|p| glam::DVec3::from(p.map(f64::from)));
+                        let v = baked.triangles[t as usize]
+                            .v
+                            .map(|p| glam::DVec3::from(p.map(f64::from)));
                         0.5 * (v[1] - v[0]).cross(v[2] - v[0]).length()
                     })
                     .collect();
                 let total: f64 = areas.iter().sum();
-                if tris.is_empty() || !(total > 0.0) {
+                if tris.is_empty() || total.is_nan() || total <= 0.0 {
                     diags.push(
                         Diagnostic::error("this area light's geometry has no area")
                             .at(span, "no emitting surface")
@@ -305,7 +382,11 @@ fn lights(ir: &Ir, baked: &Baked, tri_info: &[TriInfo], diags: &mut Diagnostics)
                 let mut acc = 0.0;
                 for (k, (&t, a)) in tris.iter().zip(&areas).enumerate() {
                     acc += a;
-                    let cdf = if k + 1 == tris.len() { 1.0 } else { (acc / total) as f32 };
+                    let cdf = if k + 1 == tris.len() {
+                        1.0
+                    } else {
+                        (acc / total) as f32
+                    };
                     emitters.push(EmitterTri { triangle: t, cdf });
                 }
                 let radiance = power / (std::f64::consts::PI * total.max(f64::MIN_POSITIVE));

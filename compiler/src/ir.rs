@@ -74,7 +74,10 @@ impl<T> Arena<T> {
         self.items.is_empty()
     }
     pub fn iter(&self) -> impl Iterator<Item = (Handle<T>, &T)> {
-        self.items.iter().enumerate().map(|(i, t)| (Handle(i as u32, PhantomData), t))
+        self.items
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (Handle(i as u32, PhantomData), t))
     }
 }
 
@@ -156,7 +159,10 @@ pub struct Node {
 
 pub enum NodeKind {
     Group,
-    Mesh { obj: Option<ObjRef>, faces: Vec<Face> },
+    Mesh {
+        obj: Option<ObjRef>,
+        faces: Vec<Face>,
+    },
 }
 
 /// An OBJ file named by a `triangleMesh`.
@@ -194,12 +200,22 @@ pub enum BsdfIr {
     Diffuse(Handle<DiffuseIr>),
     Phong(Handle<PhongIr>),
     Material(Handle<MaterialIr>),
-    Frame { frame: FrameIr, items: Vec<BsdfIr>, span: Span },
+    Frame {
+        frame: FrameIr,
+        items: Vec<BsdfIr>,
+        span: Span,
+    },
 }
 
 pub enum FrameIr {
-    NormalMap { texture: Handle<TextureIr> },
-    BumpMap { texture: Handle<TextureIr>, scale: f64, channel: u8 },
+    NormalMap {
+        texture: Handle<TextureIr>,
+    },
+    BumpMap {
+        texture: Handle<TextureIr>,
+        scale: f64,
+        channel: u8,
+    },
 }
 
 pub struct DiffuseIr {
@@ -224,7 +240,11 @@ pub enum ColorIr {
 #[derive(Clone, Copy, Debug)]
 pub enum ScalarIr {
     Const(f64),
-    Texture { texture: Handle<TextureIr>, channel: u8, scale: f64 },
+    Texture {
+        texture: Handle<TextureIr>,
+        channel: u8,
+        scale: f64,
+    },
 }
 
 /// One use of an image: the cache key is (file, filter); `repeat` and the
@@ -242,7 +262,12 @@ pub struct TextureIr {
 }
 
 pub enum LightIr {
-    Point { position: DVec3, power: DVec3, attenuation: DVec3, span: Span },
+    Point {
+        position: DVec3,
+        power: DVec3,
+        attenuation: DVec3,
+        span: Span,
+    },
     Spot {
         position: DVec3,
         direction: DVec3,
@@ -252,7 +277,11 @@ pub enum LightIr {
         attenuation: DVec3,
         span: Span,
     },
-    Directional { direction: DVec3, power: DVec3, span: Span },
+    Directional {
+        direction: DVec3,
+        power: DVec3,
+        span: Span,
+    },
     Area {
         power: DVec3,
         attenuation: DVec3,

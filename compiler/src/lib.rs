@@ -67,12 +67,24 @@ impl Compile {
 
 /// Compiles the scene file at `path`.
 pub fn compile(path: &Path) -> Compile {
-    let mut c = Compile { sources: Sources::default(), diags: Diagnostics::default(), output: None, timings: Vec::new() };
+    let mut c = Compile {
+        sources: Sources::default(),
+        diags: Diagnostics::default(),
+        output: None,
+        timings: Vec::new(),
+    };
     let t = Instant::now();
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
         Err(e) => {
-            c.diags.push(Diagnostic::error(format!("cannot read `{}`: {}", path.display(), io_reason(&e))).help("check the path of the scene file"));
+            c.diags.push(
+                Diagnostic::error(format!(
+                    "cannot read `{}`: {}",
+                    path.display(),
+                    io_reason(&e)
+                ))
+                .help("check the path of the scene file"),
+            );
             return c;
         }
     };
@@ -81,11 +93,17 @@ pub fn compile(path: &Path) -> Compile {
     let text = match std::str::from_utf8(&bytes) {
         Ok(s) => s.strip_prefix('\u{feff}').unwrap_or(s).to_string(),
         Err(e) => {
-            let file = c.sources.add(path.display().to_string(), String::from_utf8_lossy(&bytes).into_owned());
+            let file = c.sources.add(
+                path.display().to_string(),
+                String::from_utf8_lossy(&bytes).into_owned(),
+            );
             let at = e.valid_up_to();
             c.diags.push(
                 Diagnostic::error("the scene file is not valid UTF-8")
-                    .at(Span::new(file, at..(at + 1).min(bytes.len())), "invalid byte here")
+                    .at(
+                        Span::new(file, at..(at + 1).min(bytes.len())),
+                        "invalid byte here",
+                    )
                     .help("save the file as UTF-8"),
             );
             return c;
@@ -93,7 +111,15 @@ pub fn compile(path: &Path) -> Compile {
     };
     let file = c.sources.add(path.display().to_string(), text);
     let text = c.sources.text(file).to_string();
-    let output = compile_source(&text, file, &bytes, &base_dir, path, &mut c.diags, &mut c.timings);
+    let output = compile_source(
+        &text,
+        file,
+        &bytes,
+        &base_dir,
+        path,
+        &mut c.diags,
+        &mut c.timings,
+    );
     if !c.diags.has_errors() {
         c.output = output;
     }
@@ -108,7 +134,11 @@ fn io_reason(e: &std::io::Error) -> String {
     }
 }
 
-fn timed<T>(timings: &mut Vec<(&'static str, Duration)>, name: &'static str, f: impl FnOnce() -> T) -> T {
+fn timed<T>(
+    timings: &mut Vec<(&'static str, Duration)>,
+    name: &'static str,
+    f: impl FnOnce() -> T,
+) -> T {
     let t = Instant::now();
     let r = f();
     timings.push((name, t.elapsed()));
@@ -125,7 +155,9 @@ fn compile_source(
     timings: &mut Vec<(&'static str, Duration)>,
 ) -> Option<Output> {
     let root = timed(timings, "parse", || parse::parse(text, file, diags))?;
-    let ir = timed(timings, "resolve", || resolve::resolve(&root, base_dir, diags));
+    let ir = timed(timings, "resolve", || {
+        resolve::resolve(&root, base_dir, diags)
+    });
     drop(root);
 
     // Assets: every OBJ in the graph and every texture of a material that
@@ -141,11 +173,18 @@ fn compile_source(
         _ => false,
     };
     let mat_name = |k: MatKey| match k {
-        MatKey::Bound(h) => ir.materials[h].id.as_ref().map_or("(anonymous)".to_string(), |i| format!("`{i}`")),
+        MatKey::Bound(h) => ir.materials[h]
+            .id
+            .as_ref()
+            .map_or("(anonymous)".to_string(), |i| format!("`{i}`")),
         MatKey::Default => "default".into(),
         MatKey::Null => "none".into(),
     };
-    let inputs = bake::BakeInputs { objs: &objs, needs_uv: &needs_uv, mat_name: &mat_name };
+    let inputs = bake::BakeInputs {
+        objs: &objs,
+        needs_uv: &needs_uv,
+        mat_name: &mat_name,
+    };
     let baked = timed(timings, "bake", || bake::bake(&ir, &inputs, diags));
     if diags.has_errors() {
         return None;
@@ -170,9 +209,19 @@ fn compile_source(
     let (w, right, up) = camera::basis(&cam);
     let f3 = |v: glam::DVec3| v.as_vec3().to_array();
     let intersector = ir.intersector();
-    let features = timed(timings, "analyse", || analyse::features(&emitted.materials, &emitted.lights, &baked.shading, intersector));
+    let features = timed(timings, "analyse", || {
+        analyse::features(
+            &emitted.materials,
+            &emitted.lights,
+            &baked.shading,
+            intersector,
+        )
+    });
     let manifest = Manifest {
-        source: path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        source: path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         compiler_version: VERSION.to_string(),
         camera: formats::Camera {
             eye: f3(cam.eye),
@@ -188,7 +237,16 @@ fn compile_source(
         materials: emitted.materials,
         textures: emitted.textures,
         lights: emitted.lights,
-        bounds: bounds.map_or(Aabb { min: [0.0; 3], max: [0.0; 3] }, |(lo, hi)| Aabb { min: f3(lo), max: f3(hi) }),
+        bounds: bounds.map_or(
+            Aabb {
+                min: [0.0; 3],
+                max: [0.0; 3],
+            },
+            |(lo, hi)| Aabb {
+                min: f3(lo),
+                max: f3(hi),
+            },
+        ),
         stats: CompileStats {
             triangles: baked.triangles.len() as u64,
             degenerate_dropped: baked.degenerate,
@@ -232,7 +290,13 @@ fn compile_source(
             .map_or(u32::MAX, |(_, t)| t.material)
     };
     let ir_text = irprint::print(&manifest, &baked, &features, &mat_of);
-    Some(Output { blob, ir_text, features, content_hash, triangles: baked.triangles.len() as u64 })
+    Some(Output {
+        blob,
+        ir_text,
+        features,
+        content_hash,
+        triangles: baked.triangles.len() as u64,
+    })
 }
 
 /// Whether any lobe of these items reads a texture (so faces need uvs).
@@ -240,14 +304,20 @@ fn material_uses_texture(ir: &Ir, items: &[BsdfIr]) -> bool {
     items.iter().any(|it| match it {
         BsdfIr::Diffuse(h) => matches!(ir.diffuse[*h].albedo, ColorIr::Texture(_)),
         BsdfIr::Phong(h) => {
-            matches!(ir.phong[*h].albedo, ColorIr::Texture(_)) || matches!(ir.phong[*h].sharpness, ScalarIr::Texture { .. })
+            matches!(ir.phong[*h].albedo, ColorIr::Texture(_))
+                || matches!(ir.phong[*h].sharpness, ScalarIr::Texture { .. })
         }
         BsdfIr::Material(h) => material_uses_texture(ir, &ir.materials[*h].items),
         BsdfIr::Frame { .. } => true,
     })
 }
 
-fn collect_textures(ir: &Ir, items: &[BsdfIr], out: &mut Vec<Handle<TextureIr>>, seen: &mut HashSet<Handle<MaterialIr>>) {
+fn collect_textures(
+    ir: &Ir,
+    items: &[BsdfIr],
+    out: &mut Vec<Handle<TextureIr>>,
+    seen: &mut HashSet<Handle<MaterialIr>>,
+) {
     for it in items {
         match it {
             BsdfIr::Diffuse(h) => {
@@ -287,7 +357,10 @@ fn load_assets(ir: &Ir, cache: &AssetCache, diags: &mut Diagnostics) -> Loaded {
     let mut used_mats = HashSet::new();
     let mut stack: Vec<Handle<Node>> = ir.roots.clone();
     for l in &ir.lights {
-        if let LightIr::Area { geometry, material, .. } = l {
+        if let LightIr::Area {
+            geometry, material, ..
+        } = l
+        {
             stack.extend(geometry);
             used_mats.extend(material);
         }
@@ -320,7 +393,12 @@ fn load_assets(ir: &Ir, cache: &AssetCache, diags: &mut Diagnostics) -> Loaded {
     tex.sort();
     tex.dedup();
     let (obj_results, tex_results) = rayon::join(
-        || obj_jobs.par_iter().map(|(h, o)| (*h, o, cache.obj(&o.path))).collect::<Vec<_>>(),
+        || {
+            obj_jobs
+                .par_iter()
+                .map(|(h, o)| (*h, o, cache.obj(&o.path)))
+                .collect::<Vec<_>>()
+        },
         || {
             tex.par_iter()
                 .map(|&t| {
@@ -340,7 +418,11 @@ fn load_assets(ir: &Ir, cache: &AssetCache, diags: &mut Diagnostics) -> Loaded {
             }
             Err(e) => {
                 if reported.insert(o.path.clone()) {
-                    diags.push(asset_error(&e, o.span, "the OBJ file of this `triangleMesh`"));
+                    diags.push(asset_error(
+                        &e,
+                        o.span,
+                        "the OBJ file of this `triangleMesh`",
+                    ));
                 }
             }
         }
@@ -364,12 +446,16 @@ fn load_assets(ir: &Ir, cache: &AssetCache, diags: &mut Diagnostics) -> Loaded {
 
 fn asset_error(e: &assets::AssetError, span: Span, what: &str) -> Diagnostic {
     let help = match e {
-        assets::AssetError::Io { .. } => "paths are relative to the scene file's folder; check the name and that the file exists",
+        assets::AssetError::Io { .. } => {
+            "paths are relative to the scene file's folder; check the name and that the file exists"
+        }
         assets::AssetError::TooLarge { .. } => "downscale the image to at most 16384 x 16384",
         assets::AssetError::Image { .. } => "use a PNG, JPEG, EXR or HDR image",
         assets::AssetError::Obj { .. } => "fix the OBJ file, or export it again",
     };
-    Diagnostic::error(format!("{e}")).at(span, what.to_string()).help(help)
+    Diagnostic::error(format!("{e}"))
+        .at(span, what.to_string())
+        .help(help)
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and

@@ -9,7 +9,11 @@ use std::process::ExitCode;
 /// transforms, loads OBJ meshes and textures, and writes a render-ready blob
 /// for `kernel`.
 #[derive(Parser)]
-#[command(name = "scenec", version, after_help = "Examples:\n  scenec scenes/cornell-box.xml -o cornell.bin\n  scenec scene.xml --emit ir\n  scenec scene.xml --timings\n\nExit codes: 0 success, 1 the scene has errors, 2 bad usage.")]
+#[command(
+    name = "scenec",
+    version,
+    after_help = "Examples:\n  scenec scenes/cornell-box.xml -o cornell.bin\n  scenec scene.xml --emit ir\n  scenec scene.xml --timings\n\nExit codes: 0 success, 1 the scene has errors, 2 bad usage."
+)]
 struct Cli {
     /// The scene file (XML).
     scene: PathBuf,
@@ -66,7 +70,9 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
     }
-    let path = cli.output.unwrap_or_else(|| cli.scene.with_extension("bin"));
+    let path = cli
+        .output
+        .unwrap_or_else(|| cli.scene.with_extension("bin"));
     if let Err(e) = scenec::write_atomic(&path, &out.blob) {
         eprintln!("error: cannot write `{}`: {e}", path.display());
         return ExitCode::from(1);

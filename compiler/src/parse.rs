@@ -98,7 +98,9 @@ pub fn parse(text: &str, file: FileId, diags: &mut Diagnostics) -> Option<Elemen
                     }
                 }
                 None => {
-                    diags.push(Diagnostic::error("end tag without a start tag").at(whole, "unmatched"));
+                    diags.push(
+                        Diagnostic::error("end tag without a start tag").at(whole, "unmatched"),
+                    );
                     return None;
                 }
             },
@@ -125,7 +127,10 @@ pub fn parse(text: &str, file: FileId, diags: &mut Diagnostics) -> Option<Elemen
         diags.push(
             Diagnostic::error(format!("`<{}>` is never closed", open.name))
                 .at(open.span, "opened here")
-                .help(format!("add `</{}>` or write the element as `<{} ... />`", open.name, open.name)),
+                .help(format!(
+                    "add `</{}>` or write the element as `<{} ... />`",
+                    open.name, open.name
+                )),
         );
         return None;
     }
@@ -161,7 +166,12 @@ fn trim_span(span: Span, text: &str) -> Span {
     }
 }
 
-fn attach(stack: &mut [Element], root: &mut Option<Element>, el: Element, diags: &mut Diagnostics) -> bool {
+fn attach(
+    stack: &mut [Element],
+    root: &mut Option<Element>,
+    el: Element,
+    diags: &mut Diagnostics,
+) -> bool {
     if let Some(parent) = stack.last_mut() {
         parent.children.push(el);
         true
@@ -179,7 +189,12 @@ fn attach(stack: &mut [Element], root: &mut Option<Element>, el: Element, diags:
     }
 }
 
-fn element(tag: &BytesStart, whole: Span, span_of: &dyn Fn(&[u8], Span) -> Span, diags: &mut Diagnostics) -> Element {
+fn element(
+    tag: &BytesStart,
+    whole: Span,
+    span_of: &dyn Fn(&[u8], Span) -> Span,
+    diags: &mut Diagnostics,
+) -> Element {
     let name_bytes: &[u8] = tag.name().into_inner().as_bytes();
     let name = String::from_utf8_lossy(name_bytes).into_owned();
     let name_span = span_of(name_bytes, whole);
@@ -198,9 +213,11 @@ fn element(tag: &BytesStart, whole: Span, span_of: &dyn Fn(&[u8], Span) -> Span,
                     Ok(v) => v.into_owned(),
                     Err(e) => {
                         diags.push(
-                            Diagnostic::error(format!("bad character reference in attribute value: {e}"))
-                                .at(value_span, "here")
-                                .help("only &lt; &gt; &amp; &quot; &apos; and &#N; are allowed"),
+                            Diagnostic::error(format!(
+                                "bad character reference in attribute value: {e}"
+                            ))
+                            .at(value_span, "here")
+                            .help("only &lt; &gt; &amp; &quot; &apos; and &#N; are allowed"),
                         );
                         String::new()
                     }
@@ -214,7 +231,12 @@ fn element(tag: &BytesStart, whole: Span, span_of: &dyn Fn(&[u8], Span) -> Span,
                     );
                     continue;
                 }
-                attrs.push(Attr { name: aname, name_span, value, value_span });
+                attrs.push(Attr {
+                    name: aname,
+                    name_span,
+                    value,
+                    value_span,
+                });
             }
             Err(e) => {
                 diags.push(
@@ -226,5 +248,11 @@ fn element(tag: &BytesStart, whole: Span, span_of: &dyn Fn(&[u8], Span) -> Span,
             }
         }
     }
-    Element { name, span: whole, name_span, attrs, children: Vec::new() }
+    Element {
+        name,
+        span: whole,
+        name_span,
+        attrs,
+        children: Vec::new(),
+    }
 }

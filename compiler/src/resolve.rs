@@ -53,10 +53,33 @@ const ELEMENT_ALIASES: &[(&str, &str)] = &[("shadingFrameTransformation", "shadi
 
 /// Every element name of the format, for suggestions.
 const ALL_ELEMENTS: &[&str] = &[
-    "scene", "camera", "sceneGraphNode", "triangleMesh", "material", "compound", "light",
-    "intersector", "texture", "renderer", "transformation", "rotationX", "rotationY",
-    "rotationZ", "rotation", "translation", "scale", "triangle", "polygon", "vertex",
-    "shadingFrameTransform", "normalMap", "bumpMap", "diffuse", "phong", "albedo", "sharpness",
+    "scene",
+    "camera",
+    "sceneGraphNode",
+    "triangleMesh",
+    "material",
+    "compound",
+    "light",
+    "intersector",
+    "texture",
+    "renderer",
+    "transformation",
+    "rotationX",
+    "rotationY",
+    "rotationZ",
+    "rotation",
+    "translation",
+    "scale",
+    "triangle",
+    "polygon",
+    "vertex",
+    "shadingFrameTransform",
+    "normalMap",
+    "bumpMap",
+    "diffuse",
+    "phong",
+    "albedo",
+    "sharpness",
 ];
 
 /// Where an element belongs, for "not allowed here" help.
@@ -100,6 +123,7 @@ pub fn resolve(root: &Element, base_dir: &Path, diags: &mut Diagnostics) -> Ir {
         ir: Ir::default(),
         defs: HashMap::new(),
         memo_nodes: HashMap::new(),
+        memo_meshes: HashMap::new(),
         memo_materials: HashMap::new(),
         memo_diffuse: HashMap::new(),
         memo_phong: HashMap::new(),
@@ -107,8 +131,11 @@ pub fn resolve(root: &Element, base_dir: &Path, diags: &mut Diagnostics) -> Ir {
         path: Vec::new(),
     };
     if root.name != "scene" {
-        let mut d = Diagnostic::error(format!("the root element is `<{}>`, not `<scene>`", root.name))
-            .at(root.name_span, "expected `<scene>`");
+        let mut d = Diagnostic::error(format!(
+            "the root element is `<{}>`, not `<scene>`",
+            root.name
+        ))
+        .at(root.name_span, "expected `<scene>`");
         d = d.help("wrap the whole scene in `<scene> ... </scene>`");
         r.diags.push(d);
         return r.ir;
@@ -126,7 +153,8 @@ struct Resolver<'e, 'd> {
     base_dir: PathBuf,
     ir: Ir,
     defs: HashMap<(Kind, String), Def<'e>>,
-    memo_nodes: HashMap<(Kind, String), Memo<Handle<Node>>>,
+    memo_nodes: HashMap<String, Memo<Handle<Node>>>,
+    memo_meshes: HashMap<String, Memo<Handle<Node>>>,
     memo_materials: HashMap<String, Memo<Handle<MaterialIr>>>,
     memo_diffuse: HashMap<String, Memo<Handle<DiffuseIr>>>,
     memo_phong: HashMap<String, Memo<Handle<PhongIr>>>,
@@ -135,7 +163,10 @@ struct Resolver<'e, 'd> {
 }
 
 fn canonical_name(name: &str) -> &str {
-    ELEMENT_ALIASES.iter().find(|(a, _)| *a == name).map_or(name, |(_, n)| n)
+    ELEMENT_ALIASES
+        .iter()
+        .find(|(a, _)| *a == name)
+        .map_or(name, |(_, n)| n)
 }
 
 fn path_entry(el: &Element) -> String {
@@ -177,7 +208,10 @@ impl<'e> Resolver<'e, '_> {
                 if !is_ref {
                     let key = (kind, id.value.clone());
                     if let Some(prev) = self.defs.get(&key) {
-                        let prev_span = prev.el.attr("id").map_or(prev.el.name_span, |a| a.value_span);
+                        let prev_span = prev
+                            .el
+                            .attr("id")
+                            .map_or(prev.el.name_span, |a| a.value_span);
                         self.diags.push(
                             Diagnostic::error(format!("duplicate {} id `{}`", kind.name(), id.value))
                                 .at(id.value_span, "defined again here")
@@ -186,7 +220,13 @@ impl<'e> Resolver<'e, '_> {
                                 .note(format!("in {}", path.join(" > "))),
                         );
                     } else {
-                        self.defs.insert(key, Def { el: child, path: path.clone() });
+                        self.defs.insert(
+                            key,
+                            Def {
+                                el: child,
+                                path: path.clone(),
+                            },
+                        );
                     }
                 }
             }
@@ -202,24 +242,37 @@ impl<'e> Resolver<'e, '_> {
         let name = child.name.as_str();
         let known = ALL_ELEMENTS.contains(&name);
         let mut d = if known {
-            Diagnostic::error(format!("`<{name}>` is not allowed inside `<{}>`", canonical_name(&parent.name)))
-                .at(child.name_span, "not allowed here")
-                .help(format!("`<{name}>` belongs {}", home_of(name)))
+            Diagnostic::error(format!(
+                "`<{name}>` is not allowed inside `<{}>`",
+                canonical_name(&parent.name)
+            ))
+            .at(child.name_span, "not allowed here")
+            .help(format!("`<{name}>` belongs {}", home_of(name)))
         } else {
-            let d = Diagnostic::error(format!("unknown element `<{name}>`")).at(child.name_span, "unknown element");
-            match nearest(name, allowed.iter().copied()).or_else(|| nearest(name, ALL_ELEMENTS.iter().copied())) {
+            let d = Diagnostic::error(format!("unknown element `<{name}>`"))
+                .at(child.name_span, "unknown element");
+            match nearest(name, allowed.iter().copied())
+                .or_else(|| nearest(name, ALL_ELEMENTS.iter().copied()))
+            {
                 Some(n) => d.help(format!("did you mean `<{n}>`?")),
                 None => d,
             }
         };
         if !known || allowed.is_empty() {
             if allowed.is_empty() {
-                d = d.note(format!("`<{}>` has no child elements", canonical_name(&parent.name)));
+                d = d.note(format!(
+                    "`<{}>` has no child elements",
+                    canonical_name(&parent.name)
+                ));
             } else {
                 d = d.note(format!(
                     "`<{}>` may contain {}",
                     canonical_name(&parent.name),
-                    allowed.iter().map(|a| format!("`<{a}>`")).collect::<Vec<_>>().join(", ")
+                    allowed
+                        .iter()
+                        .map(|a| format!("`<{a}>`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ));
             }
         }
@@ -233,10 +286,13 @@ impl<'e> Resolver<'e, '_> {
         if name != child.name {
             let path = self.path_str();
             self.diags.push(
-                Diagnostic::warning(format!("`<{}>` is an old spelling of `<{name}>`", child.name))
-                    .at(child.name_span, "accepted as an alias")
-                    .help(format!("write `<{name}>`"))
-                    .note(format!("in {path}")),
+                Diagnostic::warning(format!(
+                    "`<{}>` is an old spelling of `<{name}>`",
+                    child.name
+                ))
+                .at(child.name_span, "accepted as an alias")
+                .help(format!("write `<{name}>`"))
+                .note(format!("in {path}")),
             );
         }
         name
@@ -315,7 +371,16 @@ impl<'e> Resolver<'e, '_> {
                 _ => self.unexpected(
                     scene,
                     child,
-                    &["camera", "sceneGraphNode", "triangleMesh", "material", "light", "intersector", "texture", "renderer"],
+                    &[
+                        "camera",
+                        "sceneGraphNode",
+                        "triangleMesh",
+                        "material",
+                        "light",
+                        "intersector",
+                        "texture",
+                        "renderer",
+                    ],
                 ),
             }
         }
@@ -333,11 +398,26 @@ impl<'e> Resolver<'e, '_> {
                 self.diags,
                 "fov",
                 d.fov,
-                float_where(|v| v > 0.0 && v < 180.0, "fov is the full vertical angle in degrees, 0 < fov < 180"),
+                float_where(
+                    |v| v > 0.0 && v < 180.0,
+                    "fov is the full vertical angle in degrees, 0 < fov < 180",
+                ),
                 "",
             ),
-            width: a.or(self.diags, "width", 256, in_range_int(1, 16384), "width is in pixels, 1..=16384") as u32,
-            height: a.or(self.diags, "height", 256, in_range_int(1, 16384), "height is in pixels, 1..=16384") as u32,
+            width: a.or(
+                self.diags,
+                "width",
+                256,
+                in_range_int(1, 16384),
+                "width is in pixels, 1..=16384",
+            ) as u32,
+            height: a.or(
+                self.diags,
+                "height",
+                256,
+                in_range_int(1, 16384),
+                "height is in pixels, 1..=16384",
+            ) as u32,
             auto: a.or(self.diags, "auto", false, values::boolean, ""),
             span: Some(el.name_span),
         };
@@ -376,12 +456,24 @@ impl<'e> Resolver<'e, '_> {
         let a = self.attrs(el, allowed);
         let ty = a.choice(self.diags, "type", &types, None)?;
         let spp = |d: &mut Diagnostics, def| {
-            a.or(d, "samplesPerPixel", def, in_range_int(1, 65536), "samplesPerPixel is 1..=65536") as u32
+            a.or(
+                d,
+                "samplesPerPixel",
+                def,
+                in_range_int(1, 65536),
+                "samplesPerPixel is 1..=65536",
+            ) as u32
         };
         Some(match ty {
             "raycasting" => Renderer::Raycasting,
             "recursiveRaytracing" => Renderer::RecursiveRaytracing {
-                max_depth: a.or(self.diags, "maxDepth", 5, in_range_int(0, 1024), "maxDepth is 0..=1024") as u32,
+                max_depth: a.or(
+                    self.diags,
+                    "maxDepth",
+                    5,
+                    in_range_int(0, 1024),
+                    "maxDepth is 0..=1024",
+                ) as u32,
                 samples_per_pixel: spp(self.diags, 1),
             },
             _ => Renderer::Pathtracing {
@@ -455,9 +547,16 @@ impl<'e> Resolver<'e, '_> {
         if let Some(n) = nearest(&id, same_kind.iter().copied()) {
             d = d.help(format!("did you mean `{n}`?"));
         } else if let Some((other, _)) = self.defs.keys().find(|(k, i)| *i == id && *k != kind) {
-            d = d.help(format!("`{id}` is a {}, not a {}", other.name(), kind.name()));
+            d = d.help(format!(
+                "`{id}` is a {}, not a {}",
+                other.name(),
+                kind.name()
+            ));
         } else {
-            d = d.help(format!("define it somewhere with `<{} id=\"{id}\">`", kind.name()));
+            d = d.help(format!(
+                "define it somewhere with `<{} id=\"{id}\">`",
+                kind.name()
+            ));
         }
         let path = self.path_str();
         self.diags.push(d.note(format!("in {path}")));
@@ -465,8 +564,15 @@ impl<'e> Resolver<'e, '_> {
     }
 
     fn cycle(&mut self, kind: Kind, id: &str, at: Span) {
-        let start = self.in_progress.iter().position(|(k, i)| *k == kind && i == id).unwrap_or(0);
-        let mut chain: Vec<&str> = self.in_progress[start..].iter().map(|(_, i)| i.as_str()).collect();
+        let start = self
+            .in_progress
+            .iter()
+            .position(|(k, i)| *k == kind && i == id)
+            .unwrap_or(0);
+        let mut chain: Vec<&str> = self.in_progress[start..]
+            .iter()
+            .map(|(_, i)| i.as_str())
+            .collect();
         chain.push(id);
         let chain = chain.join(" -> ");
         let path = self.path_str();
@@ -478,32 +584,59 @@ impl<'e> Resolver<'e, '_> {
         );
     }
 
-    /// Lowers a definition once (memoised), with cycle detection.
-    fn with_def<H: Copy>(
+    /// What an element with `id`/`ref` stands for: itself (anonymous, or a
+    /// duplicate id already reported) or a definition to lower once.
+    fn target(&mut self, el: &'e Element, kind: Kind) -> Option<Target<'e>> {
+        let r = self.id_or_ref(el).ok()?;
+        let (def, path, at) = match (r, el.attr("id")) {
+            (Some(r), _) => {
+                let (def, path) = self.lookup(kind, r)?;
+                (def, path, r.value_span)
+            }
+            (None, Some(id)) => match self.defs.get(&(kind, id.value.clone())) {
+                Some(d) if std::ptr::eq(d.el, el) => (el, d.path.clone(), id.value_span),
+                _ => return Some(Target::Itself(el)),
+            },
+            (None, None) => return Some(Target::Itself(el)),
+        };
+        let id = def.attr("id").map(|a| a.value.clone()).unwrap_or_default();
+        Some(Target::Def(DefRef {
+            kind,
+            id,
+            el: def,
+            path,
+            at,
+        }))
+    }
+
+    /// Lowers `el` (anonymous) or its definition (memoised per id, with
+    /// cycle detection).
+    fn lower_target<H: Copy>(
         &mut self,
-        kind: Kind,
-        id: &str,
         el: &'e Element,
-        def_path: Vec<String>,
-        at: Span,
+        kind: Kind,
         memo: fn(&mut Self) -> &mut HashMap<String, Memo<H>>,
         lower: fn(&mut Self, &'e Element) -> Option<H>,
     ) -> Option<H> {
-        match memo(self).get(id) {
+        let d = match self.target(el, kind)? {
+            Target::Itself(el) => return lower(self, el),
+            Target::Def(d) => d,
+        };
+        match memo(self).get(&d.id) {
             Some(Memo::Done(h)) => return *h,
             Some(Memo::InProgress) => {
-                self.cycle(kind, id, at);
+                self.cycle(d.kind, &d.id, d.at);
                 return None;
             }
             None => {}
         }
-        memo(self).insert(id.to_string(), Memo::InProgress);
-        self.in_progress.push((kind, id.to_string()));
-        let saved = std::mem::replace(&mut self.path, def_path);
-        let h = lower(self, el);
+        memo(self).insert(d.id.clone(), Memo::InProgress);
+        self.in_progress.push((d.kind, d.id.clone()));
+        let saved = std::mem::replace(&mut self.path, d.path);
+        let h = lower(self, d.el);
         self.path = saved;
         self.in_progress.pop();
-        memo(self).insert(id.to_string(), Memo::Done(h));
+        memo(self).insert(d.id, Memo::Done(h));
         h
     }
 
@@ -519,37 +652,13 @@ impl<'e> Resolver<'e, '_> {
     }
 
     fn node_use_inner(&mut self, el: &'e Element, kind: Kind) -> Option<Handle<Node>> {
-        let r = self.id_or_ref(el).ok()?;
-        let (def, path, at) = match (r, el.attr("id")) {
-            (Some(r), _) => {
-                let (def, path) = self.lookup(kind, r)?;
-                (def, path, r.value_span)
-            }
-            (None, Some(id)) => match self.defs.get(&(kind, id.value.clone())) {
-                Some(d) if std::ptr::eq(d.el, el) => (el, d.path.clone(), id.value_span),
-                // A duplicate id (already reported): lower it anonymously.
-                _ => return self.lower_node(el),
-            },
-            (None, None) => return self.lower_node(el),
+        let memo: fn(&mut Self) -> &mut HashMap<String, Memo<Handle<Node>>> = if kind == Kind::Node
+        {
+            |s| &mut s.memo_nodes
+        } else {
+            |s| &mut s.memo_meshes
         };
-        let id = def.attr("id").map(|a| a.value.clone()).unwrap_or_default();
-        let key = (kind, id.clone());
-        match self.memo_nodes.get(&key) {
-            Some(Memo::Done(h)) => return *h,
-            Some(Memo::InProgress) => {
-                self.cycle(kind, &id, at);
-                return None;
-            }
-            None => {}
-        }
-        self.memo_nodes.insert(key.clone(), Memo::InProgress);
-        self.in_progress.push(key.clone());
-        let saved = std::mem::replace(&mut self.path, path);
-        let h = self.lower_node(def);
-        self.path = saved;
-        self.in_progress.pop();
-        self.memo_nodes.insert(key, Memo::Done(h));
-        h
+        self.lower_target(el, kind, memo, Self::lower_node)
     }
 
     fn lower_node(&mut self, el: &'e Element) -> Option<Handle<Node>> {
@@ -571,7 +680,12 @@ impl<'e> Resolver<'e, '_> {
         let allowed: &[&str] = if is_mesh {
             &["transformation", "material", "triangle", "polygon"]
         } else {
-            &["transformation", "sceneGraphNode", "triangleMesh", "material"]
+            &[
+                "transformation",
+                "sceneGraphNode",
+                "triangleMesh",
+                "material",
+            ]
         };
         let mut local = DMat4::IDENTITY;
         let mut material: Option<(Handle<MaterialIr>, Span)> = None;
@@ -613,7 +727,11 @@ impl<'e> Resolver<'e, '_> {
         if !ok {
             return None;
         }
-        let kind = if is_mesh { NodeKind::Mesh { obj, faces } } else { NodeKind::Group };
+        let kind = if is_mesh {
+            NodeKind::Mesh { obj, faces }
+        } else {
+            NodeKind::Group
+        };
         Some(self.ir.nodes.push(Node {
             kind,
             id: el.attr("id").map(|a| a.value.clone()),
@@ -665,7 +783,13 @@ impl<'e> Resolver<'e, '_> {
         match name {
             "rotationX" | "rotationY" | "rotationZ" => {
                 let a = self.attrs(el, &["angle"]);
-                let deg = a.required(self.diags, "angle", "90", values::float, "angles are in degrees")?;
+                let deg = a.required(
+                    self.diags,
+                    "angle",
+                    "90",
+                    values::float,
+                    "angles are in degrees",
+                )?;
                 let r = deg.to_radians();
                 Some(match name {
                     "rotationX" => DMat4::from_rotation_x(r),
@@ -675,7 +799,13 @@ impl<'e> Resolver<'e, '_> {
             }
             "rotation" => {
                 let a = self.attrs(el, &["angle", "axis"]);
-                let deg = a.required(self.diags, "angle", "90", values::float, "angles are in degrees");
+                let deg = a.required(
+                    self.diags,
+                    "angle",
+                    "90",
+                    values::float,
+                    "angles are in degrees",
+                );
                 let axis = a.or(self.diags, "axis", DVec3::Z, values::vec3, "");
                 if axis.length() == 0.0 {
                     let span = a.get("axis").map_or(el.name_span, |x| x.value_span);
@@ -713,7 +843,14 @@ impl<'e> Resolver<'e, '_> {
                 self.unexpected(
                     parent,
                     el,
-                    &["rotationX", "rotationY", "rotationZ", "rotation", "translation", "scale"],
+                    &[
+                        "rotationX",
+                        "rotationY",
+                        "rotationZ",
+                        "rotation",
+                        "translation",
+                        "scale",
+                    ],
                 );
                 None
             }
@@ -735,8 +872,12 @@ impl<'e> Resolver<'e, '_> {
             self.no_children(child);
             let a = self.attrs(child, &["v", "n", "t"]);
             let p = a.required(self.diags, "v", "0 0 0", values::vec3, "");
-            let n = a.get("n").and_then(|_| a.required(self.diags, "n", "0 0 1", values::vec3, ""));
-            let t = a.get("t").and_then(|_| a.required(self.diags, "t", "0 0", values::vec2, ""));
+            let n = a
+                .get("n")
+                .and_then(|_| a.required(self.diags, "n", "0 0 1", values::vec3, ""));
+            let t = a
+                .get("t")
+                .and_then(|_| a.required(self.diags, "t", "0 0", values::vec2, ""));
             if let Some(nv) = n {
                 if nv.length() == 0.0 {
                     self.diags.push(
@@ -765,37 +906,59 @@ impl<'e> Resolver<'e, '_> {
         let count = el.children.iter().filter(|c| c.name == "vertex").count();
         if !polygon && count != 3 {
             self.diags.push(
-                Diagnostic::error(format!("a `<triangle>` has exactly 3 vertices, this one has {count}"))
-                    .at(el.name_span, "wrong vertex count")
-                    .help("use `<polygon>` for faces with more than 3 vertices")
-                    .note(format!("in {path}")),
+                Diagnostic::error(format!(
+                    "a `<triangle>` has exactly 3 vertices, this one has {count}"
+                ))
+                .at(el.name_span, "wrong vertex count")
+                .help("use `<polygon>` for faces with more than 3 vertices")
+                .note(format!("in {path}")),
             );
             return None;
         }
         if polygon && count < 3 {
             self.diags.push(
-                Diagnostic::error(format!("a `<polygon>` needs at least 3 vertices, this one has {count}"))
-                    .at(el.name_span, "too few vertices")
-                    .help("add vertices, or remove the polygon")
-                    .note(format!("in {path}")),
+                Diagnostic::error(format!(
+                    "a `<polygon>` needs at least 3 vertices, this one has {count}"
+                ))
+                .at(el.name_span, "too few vertices")
+                .help("add vertices, or remove the polygon")
+                .note(format!("in {path}")),
             );
             return None;
         }
-        for (what, has) in [("n", vertices.iter().map(|v| v.n.is_some()).collect::<Vec<_>>()), ("t", vertices.iter().map(|v| v.t.is_some()).collect())] {
+        for (what, has) in [
+            (
+                "n",
+                vertices.iter().map(|v| v.n.is_some()).collect::<Vec<_>>(),
+            ),
+            ("t", vertices.iter().map(|v| v.t.is_some()).collect()),
+        ] {
             if has.iter().any(|h| *h) && !has.iter().all(|h| *h) {
-                let (i, _) = has.iter().enumerate().find(|(_, h)| !**h).unwrap_or((0, &false));
+                let (i, _) = has
+                    .iter()
+                    .enumerate()
+                    .find(|(_, h)| !**h)
+                    .unwrap_or((0, &false));
                 let span = spans.get(i).copied().unwrap_or(el.name_span);
                 self.diags.push(
-                    Diagnostic::error(format!("some vertices of this face have `{what}` and some do not"))
-                        .at(span, format!("no `{what}` here"))
-                        .also(el.name_span, "in this face")
-                        .help(format!("give `{what}` on every vertex of the face or on none"))
-                        .note(format!("in {path}")),
+                    Diagnostic::error(format!(
+                        "some vertices of this face have `{what}` and some do not"
+                    ))
+                    .at(span, format!("no `{what}` here"))
+                    .also(el.name_span, "in this face")
+                    .help(format!(
+                        "give `{what}` on every vertex of the face or on none"
+                    ))
+                    .note(format!("in {path}")),
                 );
                 ok = false;
             }
         }
-        ok.then_some(Face { vertices, polygon, span: el.name_span })
+        ok.then_some(Face {
+            vertices,
+            polygon,
+            span: el.name_span,
+        })
     }
 
     // ---- materials ---------------------------------------------------
@@ -809,20 +972,12 @@ impl<'e> Resolver<'e, '_> {
     }
 
     fn material_use_inner(&mut self, el: &'e Element) -> Option<Handle<MaterialIr>> {
-        let r = self.id_or_ref(el).ok()?;
-        let (def, path, at) = match (r, el.attr("id")) {
-            (Some(r), _) => {
-                let (def, path) = self.lookup(Kind::Material, r)?;
-                (def, path, r.value_span)
-            }
-            (None, Some(id)) => match self.defs.get(&(Kind::Material, id.value.clone())) {
-                Some(d) if std::ptr::eq(d.el, el) => (el, d.path.clone(), id.value_span),
-                _ => return self.lower_material(el),
-            },
-            (None, None) => return self.lower_material(el),
-        };
-        let id = def.attr("id").map(|a| a.value.clone()).unwrap_or_default();
-        self.with_def(Kind::Material, &id, def, path, at, |s| &mut s.memo_materials, Self::lower_material)
+        self.lower_target(
+            el,
+            Kind::Material,
+            |s| &mut s.memo_materials,
+            Self::lower_material,
+        )
     }
 
     fn lower_material(&mut self, el: &'e Element) -> Option<Handle<MaterialIr>> {
@@ -868,7 +1023,13 @@ impl<'e> Resolver<'e, '_> {
                     }
                 }
                 _ => {
-                    let mut allowed = vec!["shadingFrameTransform", "diffuse", "phong", "material", "compound"];
+                    let mut allowed = vec![
+                        "shadingFrameTransform",
+                        "diffuse",
+                        "phong",
+                        "material",
+                        "compound",
+                    ];
                     allowed.extend_from_slice(extra);
                     self.unexpected(el, child, &allowed);
                 }
@@ -885,31 +1046,11 @@ impl<'e> Resolver<'e, '_> {
     }
 
     fn leaf_use_inner(&mut self, el: &'e Element, kind: Kind) -> Option<Leaf> {
-        let r = self.id_or_ref(el).ok()?;
-        let lower = |s: &mut Self, el: &'e Element| -> Option<Leaf> {
-            if kind == Kind::Diffuse {
-                s.lower_diffuse(el).map(Leaf::Diffuse)
-            } else {
-                s.lower_phong(el).map(Leaf::Phong)
-            }
-        };
-        let (def, path, at) = match (r, el.attr("id")) {
-            (Some(r), _) => {
-                let (def, path) = self.lookup(kind, r)?;
-                (def, path, r.value_span)
-            }
-            (None, Some(id)) => match self.defs.get(&(kind, id.value.clone())) {
-                Some(d) if std::ptr::eq(d.el, el) => (el, d.path.clone(), id.value_span),
-                _ => return lower(self, el),
-            },
-            (None, None) => return lower(self, el),
-        };
-        let id = def.attr("id").map(|a| a.value.clone()).unwrap_or_default();
         if kind == Kind::Diffuse {
-            self.with_def(kind, &id, def, path, at, |s| &mut s.memo_diffuse, Self::lower_diffuse)
+            self.lower_target(el, kind, |s| &mut s.memo_diffuse, Self::lower_diffuse)
                 .map(Leaf::Diffuse)
         } else {
-            self.with_def(kind, &id, def, path, at, |s| &mut s.memo_phong, Self::lower_phong)
+            self.lower_target(el, kind, |s| &mut s.memo_phong, Self::lower_phong)
                 .map(Leaf::Phong)
         }
     }
@@ -979,7 +1120,12 @@ impl<'e> Resolver<'e, '_> {
 
     /// The single `<texture>` child of `el`, if any, lowered for `space`;
     /// `report_others`: other children are errors (else the caller checks them).
-    fn texture_child(&mut self, el: &'e Element, space: ColorSpace, report_others: bool) -> Result<Option<Handle<TextureIr>>, ()> {
+    fn texture_child(
+        &mut self,
+        el: &'e Element,
+        space: ColorSpace,
+        report_others: bool,
+    ) -> Result<Option<Handle<TextureIr>>, ()> {
         let mut tex = None;
         let mut ok = true;
         let mut seen = false;
@@ -1009,7 +1155,9 @@ impl<'e> Resolver<'e, '_> {
     fn albedo(&mut self, el: &'e Element) -> Option<ColorIr> {
         self.enter(el);
         let a = self.attrs(el, &["value"]);
-        let value = a.get("value").and_then(|_| a.required(self.diags, "value", "0.5", values::color, ""));
+        let value = a
+            .get("value")
+            .and_then(|_| a.required(self.diags, "value", "0.5", values::color, ""));
         let had_value = a.get("value").is_some();
         let tex = self.texture_child(el, ColorSpace::Srgb, true);
         self.leave();
@@ -1017,10 +1165,15 @@ impl<'e> Resolver<'e, '_> {
             (Some(t), _) => {
                 if had_value {
                     self.diags.push(
-                        Diagnostic::warning("albedo has both a texture and a value; the texture is used")
-                            .at(a.get("value").map_or(el.name_span, |x| x.name_span), "ignored")
-                            .help("remove `value`, or remove the `<texture>` to use the constant")
-                            .note(format!("in {}", a.path)),
+                        Diagnostic::warning(
+                            "albedo has both a texture and a value; the texture is used",
+                        )
+                        .at(
+                            a.get("value").map_or(el.name_span, |x| x.name_span),
+                            "ignored",
+                        )
+                        .help("remove `value`, or remove the `<texture>` to use the constant")
+                        .note(format!("in {}", a.path)),
                     );
                 }
                 Some(ColorIr::Texture(t))
@@ -1029,7 +1182,10 @@ impl<'e> Resolver<'e, '_> {
                 if v.max_element() > 1.0 {
                     self.diags.push(
                         Diagnostic::warning("albedo above 1 reflects more light than it receives")
-                            .at(a.get("value").map_or(el.name_span, |x| x.value_span), "energy gain")
+                            .at(
+                                a.get("value").map_or(el.name_span, |x| x.value_span),
+                                "energy gain",
+                            )
                             .help("albedos are reflectances in [0, 1]")
                             .note(format!("in {}", a.path)),
                     );
@@ -1048,10 +1204,22 @@ impl<'e> Resolver<'e, '_> {
         self.enter(el);
         let a = self.attrs(el, &["value", "channel"]);
         let value = a.get("value").map(|_| {
-            a.required(self.diags, "value", "10", float_where(|v| v >= 0.0, "sharpness >= 0"), "")
+            a.required(
+                self.diags,
+                "value",
+                "10",
+                float_where(|v| v >= 0.0, "sharpness >= 0"),
+                "",
+            )
         });
         let channel = a.get("channel").map(|_| {
-            a.required(self.diags, "channel", "0", in_range_int(0, 3), "channel is 0..=3 (r, g, b, a)")
+            a.required(
+                self.diags,
+                "channel",
+                "0",
+                in_range_int(0, 3),
+                "channel is 0..=3 (r, g, b, a)",
+            )
         });
         let tex = self.texture_child(el, ColorSpace::Linear, true);
         self.leave();
@@ -1071,7 +1239,10 @@ impl<'e> Resolver<'e, '_> {
                 if channel.is_some() {
                     self.diags.push(
                         Diagnostic::warning("`channel` without a `<texture>` is ignored")
-                            .at(a.get("channel").map_or(el.name_span, |x| x.name_span), "ignored")
+                            .at(
+                                a.get("channel").map_or(el.name_span, |x| x.name_span),
+                                "ignored",
+                            )
                             .help("add a `<texture>` child, or remove `channel`")
                             .note(format!("in {}", a.path)),
                     );
@@ -1090,11 +1261,21 @@ impl<'e> Resolver<'e, '_> {
     /// `<shadingFrameTransform type="normalMap|bumpMap">`.
     fn frame(&mut self, el: &'e Element) -> Option<BsdfIr> {
         let ty = el.attr("type").map(|t| t.value.trim().to_string());
-        let allowed: &[&str] = if ty.as_deref() == Some("bumpMap") { &["type", "scale", "channel"] } else { &["type"] };
+        let allowed: &[&str] = if ty.as_deref() == Some("bumpMap") {
+            &["type", "scale", "channel"]
+        } else {
+            &["type"]
+        };
         let a = self.attrs(el, allowed);
         let ty = a.choice(self.diags, "type", &["normalMap", "bumpMap"], None);
         let scale = a.or(self.diags, "scale", 1.0, values::float, "");
-        let channel = a.or(self.diags, "channel", 0, in_range_int(0, 3), "channel is 0..=3 (r, g, b, a)") as u8;
+        let channel = a.or(
+            self.diags,
+            "channel",
+            0,
+            in_range_int(0, 3),
+            "channel is 0..=3 (r, g, b, a)",
+        ) as u8;
         // The texture stands directly in the frame, or in a `<normalMap>` /
         // `<bumpMap>` child (the format text's wording) with the material.
         let wrapper = ty.unwrap_or("normalMap");
@@ -1140,36 +1321,57 @@ impl<'e> Resolver<'e, '_> {
         }
         if items.is_empty() {
             self.diags.push(
-                Diagnostic::warning(format!("the `{ty}` shading frame has no material to perturb; it reflects nothing"))
-                    .at(el.name_span, "empty")
-                    .help("add the `<diffuse>`, `<phong>` or `<material>` it applies to")
-                    .note(format!("in {}", a.path)),
+                Diagnostic::warning(format!(
+                    "the `{ty}` shading frame has no material to perturb; it reflects nothing"
+                ))
+                .at(el.name_span, "empty")
+                .help("add the `<diffuse>`, `<phong>` or `<material>` it applies to")
+                .note(format!("in {}", a.path)),
             );
         }
         let frame = if ty == "normalMap" {
             FrameIr::NormalMap { texture }
         } else {
-            FrameIr::BumpMap { texture, scale, channel }
+            FrameIr::BumpMap {
+                texture,
+                scale,
+                channel,
+            }
         };
-        Some(BsdfIr::Frame { frame, items, span: el.name_span })
+        Some(BsdfIr::Frame {
+            frame,
+            items,
+            span: el.name_span,
+        })
     }
 
     fn texture(&mut self, el: &'e Element, color_space: ColorSpace) -> Option<Handle<TextureIr>> {
         self.no_children(el);
         let a = self.attrs(el, &["type", "filename", "repeat"]);
-        let filter = match a.choice(self.diags, "type", &["nearest", "bilinear"], Some("bilinear")) {
+        let filter = match a.choice(
+            self.diags,
+            "type",
+            &["nearest", "bilinear"],
+            Some("bilinear"),
+        ) {
             Some("nearest") => Filter::Nearest,
             Some(_) => Filter::Bilinear,
             None => return None,
         };
         let repeat = a.or(self.diags, "repeat", true, values::boolean, "");
-        let file = a.required(self.diags, "filename", "textures/wood.png", |s| {
-            if s.trim().is_empty() {
-                Err("the file name is empty".to_string())
-            } else {
-                Ok(s.to_string())
-            }
-        }, "")?;
+        let file = a.required(
+            self.diags,
+            "filename",
+            "textures/wood.png",
+            |s| {
+                if s.trim().is_empty() {
+                    Err("the file name is empty".to_string())
+                } else {
+                    Ok(s.to_string())
+                }
+            },
+            "",
+        )?;
         let file_span = a.get("filename").map_or(el.name_span, |f| f.value_span);
         Some(self.ir.textures.push(TextureIr {
             path: self.base_dir.join(&file),
@@ -1206,16 +1408,43 @@ impl<'e> Resolver<'e, '_> {
         let ty = el.attr("type").map(|t| t.value.trim().to_string());
         let allowed: &[&str] = match ty.as_deref() {
             Some("directional") => &["type", "direction", "power"],
-            Some("spot") => &["type", "direction", "power", "position", "cutoff", "sharpness", "attenuation"],
+            Some("spot") => &[
+                "type",
+                "direction",
+                "power",
+                "position",
+                "cutoff",
+                "sharpness",
+                "attenuation",
+            ],
             Some("point") => &["type", "position", "power", "attenuation"],
             Some("area") => &["type", "power", "attenuation"],
-            _ => &["type", "direction", "power", "position", "cutoff", "sharpness", "attenuation"],
+            _ => &[
+                "type",
+                "direction",
+                "power",
+                "position",
+                "cutoff",
+                "sharpness",
+                "attenuation",
+            ],
         };
         let a = self.attrs(el, allowed);
-        let Some(ty) = a.choice(self.diags, "type", &["directional", "spot", "point", "area"], None) else {
+        let Some(ty) = a.choice(
+            self.diags,
+            "type",
+            &["directional", "spot", "point", "area"],
+            None,
+        ) else {
             return;
         };
-        let power = a.or(self.diags, "power", DVec3::ONE, values::color, "power is linear RGB >= 0");
+        let power = a.or(
+            self.diags,
+            "power",
+            DVec3::ONE,
+            values::color,
+            "power is linear RGB >= 0",
+        );
         let position = a.or(self.diags, "position", DVec3::ZERO, values::vec3, "");
         let attenuation = a.or(
             self.diags,
@@ -1237,7 +1466,10 @@ impl<'e> Resolver<'e, '_> {
         if (ty == "spot" || ty == "directional") && direction.length() == 0.0 {
             self.diags.push(
                 Diagnostic::error("light `direction` is the zero vector")
-                    .at(a.get("direction").map_or(el.name_span, |x| x.value_span), "zero direction")
+                    .at(
+                        a.get("direction").map_or(el.name_span, |x| x.value_span),
+                        "zero direction",
+                    )
                     .help("give the direction the light travels, e.g. direction=\"0 -1 0\"")
                     .note(format!("in {}", a.path)),
             );
@@ -1252,7 +1484,10 @@ impl<'e> Resolver<'e, '_> {
         if power == DVec3::ZERO {
             self.diags.push(
                 Diagnostic::warning("light with power 0 is dropped")
-                    .at(a.get("power").map_or(el.name_span, |x| x.value_span), "no power")
+                    .at(
+                        a.get("power").map_or(el.name_span, |x| x.value_span),
+                        "no power",
+                    )
                     .help("give a positive power, or remove the light")
                     .note(format!("in {}", a.path)),
             );
@@ -1260,12 +1495,44 @@ impl<'e> Resolver<'e, '_> {
         }
         let span = el.name_span;
         let light = match ty {
-            "point" => LightIr::Point { position, power, attenuation, span },
-            "directional" => LightIr::Directional { direction, power, span },
+            "point" => LightIr::Point {
+                position,
+                power,
+                attenuation,
+                span,
+            },
+            "directional" => LightIr::Directional {
+                direction,
+                power,
+                span,
+            },
             "spot" => {
-                let cutoff = a.or(self.diags, "cutoff", 45.0, float_where(|v| v > 0.0 && v <= 180.0, "the cutoff half-angle is in degrees, 0 < cutoff <= 180"), "");
-                let sharpness = a.or(self.diags, "sharpness", 0.0, float_where(|v| v >= 0.0, "sharpness >= 0"), "");
-                LightIr::Spot { position, direction, power, cutoff, sharpness, attenuation, span }
+                let cutoff = a.or(
+                    self.diags,
+                    "cutoff",
+                    45.0,
+                    float_where(
+                        |v| v > 0.0 && v <= 180.0,
+                        "the cutoff half-angle is in degrees, 0 < cutoff <= 180",
+                    ),
+                    "",
+                );
+                let sharpness = a.or(
+                    self.diags,
+                    "sharpness",
+                    0.0,
+                    float_where(|v| v >= 0.0, "sharpness >= 0"),
+                    "",
+                );
+                LightIr::Spot {
+                    position,
+                    direction,
+                    power,
+                    cutoff,
+                    sharpness,
+                    attenuation,
+                    span,
+                }
             }
             _ => {
                 let mut material = None;
@@ -1278,10 +1545,19 @@ impl<'e> Resolver<'e, '_> {
                                 geometry.push(h);
                             }
                         }
-                        _ => self.unexpected(el, child, &["material", "sceneGraphNode", "triangleMesh"]),
+                        _ => self.unexpected(
+                            el,
+                            child,
+                            &["material", "sceneGraphNode", "triangleMesh"],
+                        ),
                     }
                 }
-                if geometry.is_empty() && !el.children.iter().any(|c| c.name == "sceneGraphNode" || c.name == "triangleMesh") {
+                if geometry.is_empty()
+                    && !el
+                        .children
+                        .iter()
+                        .any(|c| c.name == "sceneGraphNode" || c.name == "triangleMesh")
+                {
                     self.diags.push(
                         Diagnostic::error("an area light needs geometry")
                             .at(el.name_span, "no shape")
@@ -1290,11 +1566,31 @@ impl<'e> Resolver<'e, '_> {
                     );
                     return;
                 }
-                LightIr::Area { power, attenuation, material: material.map(|m| m.0), geometry, span }
+                LightIr::Area {
+                    power,
+                    attenuation,
+                    material: material.map(|m| m.0),
+                    geometry,
+                    span,
+                }
             }
         };
         self.ir.lights.push(light);
     }
+}
+
+enum Target<'e> {
+    Itself(&'e Element),
+    Def(DefRef<'e>),
+}
+
+/// A definition reached through an `id` or a `ref` at `at`.
+struct DefRef<'e> {
+    kind: Kind,
+    id: String,
+    el: &'e Element,
+    path: Vec<String>,
+    at: Span,
 }
 
 enum Leaf {

@@ -2,7 +2,7 @@
 //! booleans. Each reader reports its own error with the value's span and
 //! says what was expected.
 
-use crate::diag::{nearest, Diagnostic, Diagnostics, Span};
+use crate::diag::{nearest, Diagnostic, Diagnostics};
 use crate::parse::{Attr, Element};
 use glam::{DVec2, DVec3};
 
@@ -13,12 +13,19 @@ pub fn float(s: &str) -> Result<f64, String> {
         return Err("expected a number, found nothing".into());
     }
     if t.contains(',') {
-        return Err(format!("`{t}` contains a comma; separate numbers with spaces"));
+        return Err(format!(
+            "`{t}` contains a comma; separate numbers with spaces"
+        ));
     }
     if t.split_whitespace().count() > 1 {
-        return Err(format!("expected one number, found {}", t.split_whitespace().count()));
+        return Err(format!(
+            "expected one number, found {}",
+            t.split_whitespace().count()
+        ));
     }
-    let looks_numeric = t.bytes().all(|b| b.is_ascii_digit() || b"+-.eE".contains(&b));
+    let looks_numeric = t
+        .bytes()
+        .all(|b| b.is_ascii_digit() || b"+-.eE".contains(&b));
     match t.parse::<f64>() {
         Ok(v) if v.is_finite() && looks_numeric => Ok(v),
         Ok(_) if looks_numeric => Err(format!("`{t}` is too large to be a finite number")),
@@ -36,14 +43,24 @@ pub fn float(s: &str) -> Result<f64, String> {
 /// Parses `n` floats, or 1 broadcast to all `n`.
 pub fn floats(s: &str, n: usize) -> Result<Vec<f64>, String> {
     if s.contains(',') {
-        return Err(format!("`{}` contains a comma; separate numbers with spaces", s.trim()));
+        return Err(format!(
+            "`{}` contains a comma; separate numbers with spaces",
+            s.trim()
+        ));
     }
     let parts: Vec<&str> = s.split_whitespace().collect();
     if parts.len() != 1 && parts.len() != n {
         return Err(format!("expected 1 or {n} numbers, found {}", parts.len()));
     }
-    let vals = parts.iter().map(|p| float(p)).collect::<Result<Vec<_>, _>>()?;
-    Ok(if vals.len() == 1 { vec![vals[0]; n] } else { vals })
+    let vals = parts
+        .iter()
+        .map(|p| float(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(if vals.len() == 1 {
+        vec![vals[0]; n]
+    } else {
+        vals
+    })
 }
 
 pub fn vec3(s: &str) -> Result<DVec3, String> {
@@ -58,7 +75,10 @@ pub fn vec2(s: &str) -> Result<DVec2, String> {
 pub fn color(s: &str) -> Result<DVec3, String> {
     let c = vec3(s)?;
     if c.min_element() < 0.0 {
-        return Err(format!("colour `{}` has a negative component; colours are linear RGB >= 0", s.trim()));
+        return Err(format!(
+            "colour `{}` has a negative component; colours are linear RGB >= 0",
+            s.trim()
+        ));
     }
     Ok(c)
 }
@@ -95,15 +115,26 @@ pub struct Alias {
 }
 
 pub const ATTR_ALIASES: &[Alias] = &[
-    Alias { alias: "attenutation", name: "attenuation" },
-    Alias { alias: "obj", name: "filename" },
+    Alias {
+        alias: "attenutation",
+        name: "attenuation",
+    },
+    Alias {
+        alias: "obj",
+        name: "filename",
+    },
 ];
 
 impl<'e> Attrs<'e> {
     /// Reports every attribute not in `allowed` (with the nearest valid
     /// name); warns for aliases. `extra_help` explains where a known but
     /// misplaced attribute belongs.
-    pub fn new(el: &'e Element, path: String, allowed: &[&str], diags: &mut Diagnostics) -> Attrs<'e> {
+    pub fn new(
+        el: &'e Element,
+        path: String,
+        allowed: &[&str],
+        diags: &mut Diagnostics,
+    ) -> Attrs<'e> {
         for a in &el.attrs {
             if allowed.contains(&a.name.as_str()) {
                 continue;
@@ -113,15 +144,19 @@ impl<'e> Attrs<'e> {
                 .find(|al| al.alias == a.name && allowed.contains(&al.name))
             {
                 diags.push(
-                    Diagnostic::warning(format!("`{}` is an old spelling of `{}`", al.alias, al.name))
-                        .at(a.name_span, "accepted as an alias")
-                        .help(format!("write `{}`", al.name))
-                        .note(format!("in {path}")),
+                    Diagnostic::warning(format!(
+                        "`{}` is an old spelling of `{}`",
+                        al.alias, al.name
+                    ))
+                    .at(a.name_span, "accepted as an alias")
+                    .help(format!("write `{}`", al.name))
+                    .note(format!("in {path}")),
                 );
                 continue;
             }
-            let mut d = Diagnostic::error(format!("unknown attribute `{}` on `<{}>`", a.name, el.name))
-                .at(a.name_span, "unknown attribute");
+            let mut d =
+                Diagnostic::error(format!("unknown attribute `{}` on `<{}>`", a.name, el.name))
+                    .at(a.name_span, "unknown attribute");
             if let Some(n) = nearest(&a.name, allowed.iter().copied()) {
                 d = d.help(format!("did you mean `{n}`?"));
             } else if allowed.is_empty() {
@@ -130,7 +165,11 @@ impl<'e> Attrs<'e> {
                 d = d.help(format!(
                     "`<{}>` takes {}",
                     el.name,
-                    allowed.iter().map(|a| format!("`{a}`")).collect::<Vec<_>>().join(", ")
+                    allowed
+                        .iter()
+                        .map(|a| format!("`{a}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ));
             }
             diags.push(d.note(format!("in {path}")));
@@ -149,8 +188,11 @@ impl<'e> Attrs<'e> {
     }
 
     fn err(&self, diags: &mut Diagnostics, a: &Attr, msg: String, help: &str) {
-        let mut d = Diagnostic::error(format!("invalid `{}` on `<{}>`: {msg}", a.name, self.el.name))
-            .at(a.value_span, "invalid value");
+        let mut d = Diagnostic::error(format!(
+            "invalid `{}` on `<{}>`: {msg}",
+            a.name, self.el.name
+        ))
+        .at(a.value_span, "invalid value");
         if !help.is_empty() {
             d = d.help(help.to_string());
         }
@@ -180,7 +222,14 @@ impl<'e> Attrs<'e> {
 
     /// A value with a default; on error the default is returned (the
     /// error is reported, so no output is written).
-    pub fn or<T>(&self, diags: &mut Diagnostics, name: &str, default: T, parse: impl Fn(&str) -> Result<T, String>, help: &str) -> T {
+    pub fn or<T>(
+        &self,
+        diags: &mut Diagnostics,
+        name: &str,
+        default: T,
+        parse: impl Fn(&str) -> Result<T, String>,
+        help: &str,
+    ) -> T {
         match self.read(diags, name, parse, help) {
             Some(Ok(v)) => v,
             _ => default,
@@ -207,7 +256,13 @@ impl<'e> Attrs<'e> {
     }
 
     /// A string that must be one of `choices`.
-    pub fn choice(&self, diags: &mut Diagnostics, name: &str, choices: &[&'static str], default: Option<&'static str>) -> Option<&'static str> {
+    pub fn choice(
+        &self,
+        diags: &mut Diagnostics,
+        name: &str,
+        choices: &[&'static str],
+        default: Option<&'static str>,
+    ) -> Option<&'static str> {
         let Some(a) = self.get(name) else {
             if default.is_none() {
                 self.missing(diags, name, choices[0]);
@@ -217,20 +272,22 @@ impl<'e> Attrs<'e> {
         if let Some(c) = choices.iter().find(|c| **c == a.value.trim()) {
             return Some(c);
         }
-        let list = choices.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ");
-        let mut d = Diagnostic::error(format!("unknown {name} `{}` for `<{}>`", a.value, self.el.name))
-            .at(a.value_span, format!("not one of {list}"));
+        let list = choices
+            .iter()
+            .map(|c| format!("`{c}`"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let mut d = Diagnostic::error(format!(
+            "unknown {name} `{}` for `<{}>`",
+            a.value, self.el.name
+        ))
+        .at(a.value_span, format!("not one of {list}"));
         d = match nearest(&a.value, choices.iter().copied()) {
             Some(n) => d.help(format!("did you mean `{n}`?")),
             None => d.help(format!("{name} is one of {list}")),
         };
         diags.push(d.note(format!("in {}", self.path)));
         None
-    }
-
-    /// The span to point at for this element.
-    pub fn span(&self) -> Span {
-        self.el.name_span
     }
 }
 
@@ -246,7 +303,10 @@ pub fn in_range_int(lo: i64, hi: i64) -> impl Fn(&str) -> Result<i64, String> {
     }
 }
 
-pub fn float_where(pred: impl Fn(f64) -> bool, what: &'static str) -> impl Fn(&str) -> Result<f64, String> {
+pub fn float_where(
+    pred: impl Fn(f64) -> bool,
+    what: &'static str,
+) -> impl Fn(&str) -> Result<f64, String> {
     move |s| {
         let v = float(s)?;
         if pred(v) {

@@ -16,7 +16,11 @@ fn a_failed_compile_writes_nothing_and_keeps_the_old_output() {
     let r = scenec().arg(&scene).arg("-o").arg(&out).output().unwrap();
     assert_eq!(r.status.code(), Some(1));
     assert_eq!(std::fs::read(&out).unwrap(), b"old");
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporary file left");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        2,
+        "no temporary file left"
+    );
 }
 
 #[test]
@@ -25,9 +29,20 @@ fn exit_codes_are_0_1_2() {
     let ok = dir.path().join("ok.xml");
     std::fs::write(&ok, "<scene/>").unwrap();
     let r = scenec().arg(&ok).output().unwrap();
-    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
-    assert!(dir.path().join("ok.bin").exists(), "default output is the scene name with .bin");
-    let r = scenec().arg(dir.path().join("missing.xml")).output().unwrap();
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(
+        dir.path().join("ok.bin").exists(),
+        "default output is the scene name with .bin"
+    );
+    let r = scenec()
+        .arg(dir.path().join("missing.xml"))
+        .output()
+        .unwrap();
     assert_eq!(r.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&r.stderr).contains("cannot read"));
     let r = scenec().arg("--no-such-flag").output().unwrap();
@@ -41,11 +56,21 @@ fn exit_codes_are_0_1_2() {
 fn emit_ir_prints_the_ir_without_writing() {
     let dir = tempfile::tempdir().unwrap();
     let s = dir.path().join("s.xml");
-    std::fs::write(&s, "<scene><renderer type=\"pathtracing\" samplesPerPixel=\"4\"/></scene>").unwrap();
+    std::fs::write(
+        &s,
+        "<scene><renderer type=\"pathtracing\" samplesPerPixel=\"4\"/></scene>",
+    )
+    .unwrap();
     let r = scenec().arg(&s).args(["--emit", "ir"]).output().unwrap();
     assert_eq!(r.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&r.stdout).contains("renderer: pathtracing samplesPerPixel=4"));
     assert!(!dir.path().join("s.bin").exists());
-    let r = scenec().arg(&s).arg("--timings").arg("-o").arg(dir.path().join("x.bin")).output().unwrap();
+    let r = scenec()
+        .arg(&s)
+        .arg("--timings")
+        .arg("-o")
+        .arg(dir.path().join("x.bin"))
+        .output()
+        .unwrap();
     assert!(String::from_utf8_lossy(&r.stderr).contains("resolve"));
 }

@@ -10,11 +10,15 @@ use thiserror::Error;
 pub enum BlobError {
     #[error("not a kiln blob (bad magic); compile the scene with `scenec scene.xml -o scene.bin`")]
     BadMagic,
-    #[error("blob format version {found}, this kernel reads version {expected}: recompile with scenec")]
+    #[error(
+        "blob format version {found}, this kernel reads version {expected}: recompile with scenec"
+    )]
     Version { found: u32, expected: u32 },
     #[error("blob was written with a different byte order")]
     Endian,
-    #[error("blob is truncated or has trailing bytes: header says {expected} bytes, file has {found}")]
+    #[error(
+        "blob is truncated or has trailing bytes: header says {expected} bytes, file has {found}"
+    )]
     Length { expected: u64, found: u64 },
     #[error("blob buffer is not aligned for in-place use")]
     Misaligned,
@@ -47,7 +51,10 @@ impl AlignedBuf {
     pub fn new(bytes: &[u8]) -> AlignedBuf {
         let mut words = vec![0u64; bytes.len().div_ceil(8)];
         bytemuck::cast_slice_mut::<u64, u8>(&mut words)[..bytes.len()].copy_from_slice(bytes);
-        AlignedBuf { words, len: bytes.len() }
+        AlignedBuf {
+            words,
+            len: bytes.len(),
+        }
     }
     pub fn as_bytes(&self) -> &[u8] {
         &bytemuck::cast_slice::<u64, u8>(&self.words)[..self.len]
@@ -74,7 +81,7 @@ fn invalid(why: impl Into<String>) -> BlobError {
     BlobError::Invalid(why.into())
 }
 
-fn cast<'a, T: bytemuck::Pod>(bytes: &'a [u8], kind: SectionKind) -> Result<&'a [T], BlobError> {
+fn cast<T: bytemuck::Pod>(bytes: &[u8], kind: SectionKind) -> Result<&[T], BlobError> {
     // An absent optional section is `&[]`, whose dangling pointer need not
     // be aligned for `T`; bytemuck would reject it.
     if bytes.is_empty() {
@@ -95,19 +102,27 @@ impl<'a> Blob<'a> {
         }
         let header: Header = bytemuck::pod_read_unaligned(&bytes[..header_len]);
         if header.version != VERSION {
-            return Err(BlobError::Version { found: header.version, expected: VERSION });
+            return Err(BlobError::Version {
+                found: header.version,
+                expected: VERSION,
+            });
         }
         if u32::from_le(header.endian) != ENDIAN_MARKER || !cfg!(target_endian = "little") {
             return Err(BlobError::Endian);
         }
         if header.file_len != bytes.len() as u64 {
-            return Err(BlobError::Length { expected: header.file_len, found: bytes.len() as u64 });
+            return Err(BlobError::Length {
+                expected: header.file_len,
+                found: bytes.len() as u64,
+            });
         }
-        if bytes.as_ptr() as usize % 8 != 0 {
+        if !(bytes.as_ptr() as usize).is_multiple_of(8) {
             return Err(BlobError::Misaligned);
         }
         if header.features & !FeatureSet::known_bits() != 0 {
-            return Err(BlobError::Features(header.features & !FeatureSet::known_bits()));
+            return Err(BlobError::Features(
+                header.features & !FeatureSet::known_bits(),
+            ));
         }
         let entry_len = std::mem::size_of::<SectionEntry>();
         let table_end = (header.section_count as usize)
@@ -123,13 +138,23 @@ impl<'a> Blob<'a> {
             let name = kind.name();
             let bad = |why: String| BlobError::Section { name, why };
             if e.elem_size != kind.elem_size() {
-                return Err(bad(format!("record size {} instead of {}", e.elem_size, kind.elem_size())));
+                return Err(bad(format!(
+                    "record size {} instead of {}",
+                    e.elem_size,
+                    kind.elem_size()
+                )));
             }
-            if e.offset % SECTION_ALIGN != 0 || e.offset < table_end as u64 {
-                return Err(bad(format!("offset {} is not 64-byte aligned after the table", e.offset)));
+            if !e.offset.is_multiple_of(SECTION_ALIGN) || e.offset < table_end as u64 {
+                return Err(bad(format!(
+                    "offset {} is not 64-byte aligned after the table",
+                    e.offset
+                )));
             }
-            if e.len % e.elem_size as u64 != 0 {
-                return Err(bad(format!("length {} is not a multiple of {}", e.len, e.elem_size)));
+            if !e.len.is_multiple_of(e.elem_size as u64) {
+                return Err(bad(format!(
+                    "length {} is not a multiple of {}",
+                    e.len, e.elem_size
+                )));
             }
             let end = e
                 .offset
@@ -157,9 +182,18 @@ impl<'a> Blob<'a> {
             triangles: cast(need(SectionKind::Triangles)?, SectionKind::Triangles)?,
             shading: cast(need(SectionKind::Shading)?, SectionKind::Shading)?,
             tri_info: cast(need(SectionKind::TriInfo)?, SectionKind::TriInfo)?,
-            bvh_nodes: cast(get(SectionKind::BvhNodes).unwrap_or(empty), SectionKind::BvhNodes)?,
-            emitter_tris: cast(get(SectionKind::EmitterTris).unwrap_or(empty), SectionKind::EmitterTris)?,
-            texels: cast(get(SectionKind::Texels).unwrap_or(empty), SectionKind::Texels)?,
+            bvh_nodes: cast(
+                get(SectionKind::BvhNodes).unwrap_or(empty),
+                SectionKind::BvhNodes,
+            )?,
+            emitter_tris: cast(
+                get(SectionKind::EmitterTris).unwrap_or(empty),
+                SectionKind::EmitterTris,
+            )?,
+            texels: cast(
+                get(SectionKind::Texels).unwrap_or(empty),
+                SectionKind::Texels,
+            )?,
             manifest,
             sections,
         };
@@ -195,10 +229,18 @@ impl<'a> Blob<'a> {
         }
         for (i, t) in self.tri_info.iter().enumerate() {
             if t.material as usize >= m.materials.len() {
-                return Err(invalid(format!("triangle {i} names material {} of {}", t.material, m.materials.len())));
+                return Err(invalid(format!(
+                    "triangle {i} names material {} of {}",
+                    t.material,
+                    m.materials.len()
+                )));
             }
             if t.light != NO_LIGHT && t.light as usize >= m.lights.len() {
-                return Err(invalid(format!("triangle {i} names light {} of {}", t.light, m.lights.len())));
+                return Err(invalid(format!(
+                    "triangle {i} names light {} of {}",
+                    t.light,
+                    m.lights.len()
+                )));
             }
         }
         self.validate_camera()?;
@@ -211,7 +253,10 @@ impl<'a> Blob<'a> {
 
     fn validate_camera(&self) -> Result<(), BlobError> {
         let c = &self.manifest.camera;
-        let ok = [c.eye, c.forward, c.right, c.up].iter().flatten().all(|x| x.is_finite())
+        let ok = [c.eye, c.forward, c.right, c.up]
+            .iter()
+            .flatten()
+            .all(|x| x.is_finite())
             && c.fov_y_deg > 0.0
             && c.fov_y_deg < 180.0
             && (1..=16384).contains(&c.width)
@@ -221,19 +266,26 @@ impl<'a> Blob<'a> {
         }
         let spp = match self.manifest.renderer {
             Renderer::Raycasting => 1,
-            Renderer::RecursiveRaytracing { max_depth, samples_per_pixel } => {
+            Renderer::RecursiveRaytracing {
+                max_depth,
+                samples_per_pixel,
+            } => {
                 if max_depth > 1024 {
                     return Err(invalid("maxDepth is out of range"));
                 }
                 samples_per_pixel
             }
-            Renderer::Pathtracing { samples_per_pixel, .. } => samples_per_pixel,
+            Renderer::Pathtracing {
+                samples_per_pixel, ..
+            } => samples_per_pixel,
         };
         if !(1..=65536).contains(&spp) {
             return Err(invalid("samplesPerPixel is out of range"));
         }
         if self.manifest.intersector == Intersector::Linear && !self.bvh_nodes.is_empty() {
-            return Err(invalid("a BVH section in a blob whose intersector is `linear`"));
+            return Err(invalid(
+                "a BVH section in a blob whose intersector is `linear`",
+            ));
         }
         Ok(())
     }
@@ -247,9 +299,11 @@ impl<'a> Blob<'a> {
         };
         let scalar_ok = |s: &ScalarSource| match s {
             ScalarSource::Const(v) => v.is_finite() && *v >= 0.0,
-            ScalarSource::Texture { texture, channel, scale } => {
-                tex_ok(*texture) && *channel < 4 && scale.is_finite() && *scale >= 0.0
-            }
+            ScalarSource::Texture {
+                texture,
+                channel,
+                scale,
+            } => tex_ok(*texture) && *channel < 4 && scale.is_finite() && *scale >= 0.0,
         };
         for (mi, mat) in self.manifest.materials.iter().enumerate() {
             let bad = |why: &str| invalid(format!("material {mi} (`{}`): {why}", mat.name));
@@ -260,12 +314,17 @@ impl<'a> Blob<'a> {
                 let child_ok = |c: u32| (c as usize) < i;
                 let ok = match node {
                     BsdfNode::Diffuse { albedo } => color_ok(albedo),
-                    BsdfNode::Phong { albedo, sharpness } => color_ok(albedo) && scalar_ok(sharpness),
+                    BsdfNode::Phong { albedo, sharpness } => {
+                        color_ok(albedo) && scalar_ok(sharpness)
+                    }
                     BsdfNode::Sum(children) => children.iter().all(|&c| child_ok(c)),
                     BsdfNode::NormalMap { texture, inner } => tex_ok(*texture) && child_ok(*inner),
-                    BsdfNode::BumpMap { texture, scale, channel, inner } => {
-                        tex_ok(*texture) && scale.is_finite() && *channel < 4 && child_ok(*inner)
-                    }
+                    BsdfNode::BumpMap {
+                        texture,
+                        scale,
+                        channel,
+                        inner,
+                    } => tex_ok(*texture) && scale.is_finite() && *channel < 4 && child_ok(*inner),
                 };
                 if !ok {
                     return Err(bad(&format!("node {i} has an invalid index or value")));
@@ -286,10 +345,17 @@ impl<'a> Blob<'a> {
                 && t.height <= 16384
                 && end.is_some_and(|end| end <= self.texels.len() as u64);
             if !ok {
-                return Err(invalid(format!("texture {i} (`{}`) lies outside the texel section", t.name)));
+                return Err(invalid(format!(
+                    "texture {i} (`{}`) lies outside the texel section",
+                    t.name
+                )));
             }
         }
-        if !self.texels.iter().all(|t| t.rgba.iter().all(|x| x.is_finite())) {
+        if !self
+            .texels
+            .iter()
+            .all(|t| t.rgba.iter().all(|x| x.is_finite()))
+        {
             return Err(invalid("a texel is not finite"));
         }
         Ok(())
@@ -299,11 +365,24 @@ impl<'a> Blob<'a> {
         let finite = |v: &[f32; 3]| v.iter().all(|x| x.is_finite());
         let nonneg = |v: &[f32; 3]| v.iter().all(|x| x.is_finite() && *x >= 0.0);
         let att_ok = |a: &[f32; 3]| nonneg(a) && a.iter().any(|x| *x > 0.0);
-        let unit = |v: &[f32; 3]| finite(v) && ((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) - 1.0).abs() < 1e-3;
+        let unit = |v: &[f32; 3]| {
+            finite(v) && ((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) - 1.0).abs() < 1e-3
+        };
         for (i, l) in self.manifest.lights.iter().enumerate() {
             let ok = match l {
-                Light::Point { position, power, attenuation } => finite(position) && nonneg(power) && att_ok(attenuation),
-                Light::Spot { position, direction, power, cutoff_deg, sharpness, attenuation } => {
+                Light::Point {
+                    position,
+                    power,
+                    attenuation,
+                } => finite(position) && nonneg(power) && att_ok(attenuation),
+                Light::Spot {
+                    position,
+                    direction,
+                    power,
+                    cutoff_deg,
+                    sharpness,
+                    attenuation,
+                } => {
                     finite(position)
                         && unit(direction)
                         && nonneg(power)
@@ -313,8 +392,18 @@ impl<'a> Blob<'a> {
                         && *sharpness >= 0.0
                         && att_ok(attenuation)
                 }
-                Light::Directional { direction, irradiance } => unit(direction) && nonneg(irradiance),
-                Light::Area { power, attenuation, radiance, area, first, count } => {
+                Light::Directional {
+                    direction,
+                    irradiance,
+                } => unit(direction) && nonneg(irradiance),
+                Light::Area {
+                    power,
+                    attenuation,
+                    radiance,
+                    area,
+                    first,
+                    count,
+                } => {
                     let range = (*first as usize)
                         .checked_add(*count as usize)
                         .filter(|&end| end <= self.emitter_tris.len() && *count > 0);
@@ -359,7 +448,9 @@ impl<'a> Blob<'a> {
                     (node.index as u64) + (node.count as u64) <= ntri
                 };
             if !ok {
-                return Err(invalid(format!("BVH node {i} has an invalid child or range")));
+                return Err(invalid(format!(
+                    "BVH node {i} has an invalid child or range"
+                )));
             }
         }
         Ok(())

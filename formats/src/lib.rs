@@ -37,7 +37,10 @@ pub use write::BlobWriter;
 /// blake3 of a section's bytes (multi-threaded for large sections).
 pub fn checksum(bytes: &[u8]) -> [u8; 32] {
     if bytes.len() >= 1 << 20 {
-        *blake3::Hasher::new().update_rayon(bytes).finalize().as_bytes()
+        *blake3::Hasher::new()
+            .update_rayon(bytes)
+            .finalize()
+            .as_bytes()
     } else {
         *blake3::hash(bytes).as_bytes()
     }

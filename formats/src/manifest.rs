@@ -52,8 +52,14 @@ pub struct Camera {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Renderer {
     Raycasting,
-    RecursiveRaytracing { max_depth: u32, samples_per_pixel: u32 },
-    Pathtracing { samples_per_pixel: u32, direct_only: bool },
+    RecursiveRaytracing {
+        max_depth: u32,
+        samples_per_pixel: u32,
+    },
+    Pathtracing {
+        samples_per_pixel: u32,
+        direct_only: bool,
+    },
 }
 
 /// Which intersector to use.
@@ -80,13 +86,21 @@ pub enum BsdfNode {
     /// Lambertian: f = albedo / pi.
     Diffuse { albedo: ColorSource },
     /// Normalised modified Phong: f = albedo (s + 2) / (2 pi) cos^s a.
-    Phong { albedo: ColorSource, sharpness: ScalarSource },
+    Phong {
+        albedo: ColorSource,
+        sharpness: ScalarSource,
+    },
     /// The sum of the children (empty: reflects nothing).
     Sum(Vec<u32>),
     /// Tangent-space normal map applied to `inner`.
     NormalMap { texture: u32, inner: u32 },
     /// Height map h = scale * texel[channel] applied to `inner`.
-    BumpMap { texture: u32, scale: f32, channel: u8, inner: u32 },
+    BumpMap {
+        texture: u32,
+        scale: f32,
+        channel: u8,
+        inner: u32,
+    },
 }
 
 /// A colour that is constant or looked up in a texture.
@@ -100,7 +114,11 @@ pub enum ColorSource {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum ScalarSource {
     Const(f32),
-    Texture { texture: u32, channel: u8, scale: f32 },
+    Texture {
+        texture: u32,
+        channel: u8,
+        scale: f32,
+    },
 }
 
 /// Texture look-up filter.
@@ -139,7 +157,11 @@ pub struct TextureDesc {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Light {
     /// Isotropic point light, intensity power / (4 pi).
-    Point { position: [f32; 3], power: [f32; 3], attenuation: [f32; 3] },
+    Point {
+        position: [f32; 3],
+        power: [f32; 3],
+        attenuation: [f32; 3],
+    },
     /// A point light masked by a cone around the unit `direction`.
     Spot {
         position: [f32; 3],
@@ -150,7 +172,10 @@ pub enum Light {
         attenuation: [f32; 3],
     },
     /// Light travelling along the unit `direction`; `irradiance` on a surface facing it.
-    Directional { direction: [f32; 3], irradiance: [f32; 3] },
+    Directional {
+        direction: [f32; 3],
+        irradiance: [f32; 3],
+    },
     /// Lambertian emitter over its triangles' front faces.
     Area {
         power: [f32; 3],

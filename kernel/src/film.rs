@@ -21,7 +21,11 @@ pub struct Image {
 impl Image {
     /// A black image.
     pub fn new(width: u32, height: u32) -> Image {
-        Image { width, height, pixels: vec![[0.0; 3]; width as usize * height as usize] }
+        Image {
+            width,
+            height,
+            pixels: vec![[0.0; 3]; width as usize * height as usize],
+        }
     }
 
     fn index(&self, x: u32, y: u32) -> usize {
@@ -52,7 +56,10 @@ pub enum FilmError {
     #[error("{}: unknown output format (use .png, .exr or .pfm)", path.display())]
     UnknownExtension { path: PathBuf },
     #[error("{}: cannot write the image: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{}: cannot encode the image: {why}", path.display())]
     Encode { path: PathBuf, why: String },
 }
@@ -70,12 +77,17 @@ impl FilmError {
 impl Format {
     /// The format named by the extension of `path` (case-insensitive).
     pub fn from_path(path: &Path) -> Result<Format, FilmError> {
-        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("png") => Ok(Format::Png),
             Some("exr") => Ok(Format::Exr),
             Some("pfm") => Ok(Format::Pfm),
-            _ => Err(FilmError::UnknownExtension { path: path.to_owned() }),
+            _ => Err(FilmError::UnknownExtension {
+                path: path.to_owned(),
+            }),
         }
     }
 }
@@ -97,23 +109,40 @@ pub fn linear_to_srgb8(v: f32) -> u8 {
 
 /// The 8-bit sRGB bytes of the image (RGB, row 0 at the top).
 pub fn srgb8_bytes(image: &Image) -> Vec<u8> {
-    image.pixels.iter().flat_map(|p| p.map(linear_to_srgb8)).collect()
+    image
+        .pixels
+        .iter()
+        .flat_map(|p| p.map(linear_to_srgb8))
+        .collect()
 }
 
 /// Writes `image` to `path` in the format its extension names, atomically.
 pub fn write(image: &Image, path: &Path) -> Result<(), FilmError> {
     let format = Format::from_path(path)?;
-    let io = |source| FilmError::Io { path: path.to_owned(), source };
+    let io = |source| FilmError::Io {
+        path: path.to_owned(),
+        source,
+    };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new().prefix(".kernel-").suffix(".tmp").tempfile_in(dir).map_err(io)?;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".kernel-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(io)?;
     {
         let mut out = BufWriter::new(tmp.as_file_mut());
         encode(image, format, &mut out).map_err(|why| match why {
-            EncodeError::Io(source) => FilmError::Io { path: path.to_owned(), source },
-            EncodeError::Image(why) => FilmError::Encode { path: path.to_owned(), why },
+            EncodeError::Io(source) => FilmError::Io {
+                path: path.to_owned(),
+                source,
+            },
+            EncodeError::Image(why) => FilmError::Encode {
+                path: path.to_owned(),
+                why,
+            },
         })?;
         out.flush().map_err(io)?;
     }
@@ -121,7 +150,9 @@ pub fn write(image: &Image, path: &Path) -> Result<(), FilmError> {
     {
         use std::os::unix::fs::PermissionsExt;
         // tempfile creates 0600; an image is an ordinary file.
-        tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644)).map_err(io)?;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(io)?;
     }
     tmp.persist(path).map_err(|e| io(e.error))?;
     Ok(())
@@ -132,7 +163,11 @@ enum EncodeError {
     Image(String),
 }
 
-fn encode<W: Write + std::io::Seek>(image: &Image, format: Format, out: &mut W) -> Result<(), EncodeError> {
+fn encode<W: Write + std::io::Seek>(
+    image: &Image,
+    format: Format,
+    out: &mut W,
+) -> Result<(), EncodeError> {
     use image::ImageEncoder;
     let (w, h) = (image.width, image.height);
     let img_err = |e: image::ImageError| match e {
@@ -144,9 +179,19 @@ fn encode<W: Write + std::io::Seek>(image: &Image, format: Format, out: &mut W) 
             .write_image(&srgb8_bytes(image), w, h, image::ExtendedColorType::Rgb8)
             .map_err(img_err),
         Format::Exr => {
-            let floats: Vec<f32> = image.pixels.iter().flatten().map(|v| if v.is_finite() { *v } else { 0.0 }).collect();
+            let floats: Vec<f32> = image
+                .pixels
+                .iter()
+                .flatten()
+                .map(|v| if v.is_finite() { *v } else { 0.0 })
+                .collect();
             image::codecs::openexr::OpenExrEncoder::new(out)
-                .write_image(bytemuck::cast_slice(&floats), w, h, image::ExtendedColorType::Rgb32F)
+                .write_image(
+                    bytemuck::cast_slice(&floats),
+                    w,
+                    h,
+                    image::ExtendedColorType::Rgb32F,
+                )
                 .map_err(img_err)
         }
         Format::Pfm => write_pfm(image, out).map_err(EncodeError::Io),
@@ -190,7 +235,10 @@ mod tests {
 
     #[test]
     fn extension_picks_the_format() {
-        assert_eq!(Format::from_path(Path::new("a/b.png")).unwrap(), Format::Png);
+        assert_eq!(
+            Format::from_path(Path::new("a/b.png")).unwrap(),
+            Format::Png
+        );
         assert_eq!(Format::from_path(Path::new("b.EXR")).unwrap(), Format::Exr);
         assert_eq!(Format::from_path(Path::new("b.pfm")).unwrap(), Format::Pfm);
         for bad in ["b.jpg", "b", "b.png.tmp"] {
@@ -224,12 +272,16 @@ mod tests {
         assert_eq!(&bytes[..header.len()], header);
         assert_eq!(bytes.len(), header.len() + 3 * 2 * 3 * 4);
         // First stored row is the bottom one: pixel (0, 1) then (1, 1), (2, 1).
-        let f = |i: usize| f32::from_le_bytes(bytes[header.len() + 4 * i..][..4].try_into().unwrap());
+        let f =
+            |i: usize| f32::from_le_bytes(bytes[header.len() + 4 * i..][..4].try_into().unwrap());
         assert_eq!([f(6), f(7), f(8)], [2.0, 0.001, 0.25]);
         assert_eq!([f(9), f(10), f(11)], [0.0, 0.5, 1.0]);
 
         // Nothing but the three images is left behind.
-        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names.len(), 3, "{names:?}");
     }
 
@@ -244,7 +296,10 @@ mod tests {
         let sub = dir.path().join("d.png");
         std::fs::create_dir(&sub).unwrap();
         assert!(write(&gradient(), &sub).is_err());
-        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names.len(), 1, "{names:?}");
     }
 }

@@ -20,7 +20,7 @@ pub mod triangle;
 
 pub use accel::{Accel, BvhIntersector, Hit, Intersector, LinearIntersector};
 pub use spawn::{offset_ray_origin, spawn_ray, spawn_ray_to, spawn_ray_to_point, SHADOW_EPSILON};
-pub use triangle::{hit_point, intersect_triangle, TriHit};
+pub use triangle::{hit_point, intersect_sheared, intersect_triangle, ShearedRay, TriHit};
 
 use glam::Vec3;
 

@@ -63,17 +63,42 @@ fn light(l: &Light) -> String {
 pub fn summary(path: &Path, blob: &Blob) -> String {
     let m = &blob.manifest;
     let mut s = String::new();
-    let hash: String = blob.header.content_hash.iter().map(|b| format!("{b:02x}")).collect();
+    let hash: String = blob
+        .header
+        .content_hash
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
     let features = blob.features.names();
     let _ = writeln!(s, "{}", path.display());
-    let _ = writeln!(s, "  format       kiln blob version {}, {} bytes", blob.header.version, blob.header.file_len);
-    let _ = writeln!(s, "  compiled     from {} by {}", m.source, m.compiler_version);
+    let _ = writeln!(
+        s,
+        "  format       kiln blob version {}, {} bytes",
+        blob.header.version, blob.header.file_len
+    );
+    let _ = writeln!(
+        s,
+        "  compiled     from {} by {}",
+        m.source, m.compiler_version
+    );
     let _ = writeln!(s, "  content hash {hash}");
-    let _ = writeln!(s, "  features     {}", if features.is_empty() { "(none)".into() } else { features.join(", ") });
+    let _ = writeln!(
+        s,
+        "  features     {}",
+        if features.is_empty() {
+            "(none)".into()
+        } else {
+            features.join(", ")
+        }
+    );
     let _ = writeln!(s, "  sections");
     for e in &blob.sections {
         let name = SectionKind::from_u32(e.kind).map_or("?", |k| k.name());
-        let records = if e.elem_size > 1 { format!(" ({} records)", e.len / e.elem_size as u64) } else { String::new() };
+        let records = if e.elem_size > 1 {
+            format!(" ({} records)", e.len / e.elem_size as u64)
+        } else {
+            String::new()
+        };
         let _ = writeln!(s, "    {name:<13}{:>12}{records}", bytes(e.len));
     }
     let st = &m.stats;
@@ -87,13 +112,24 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
     );
     let _ = writeln!(s, "  materials    {}", m.materials.len());
     for (i, mat) in m.materials.iter().enumerate() {
-        let _ = writeln!(s, "    {i}: `{}` ({}, {} nodes)", mat.name, material_kinds(mat), mat.nodes.len());
+        let _ = writeln!(
+            s,
+            "    {i}: `{}` ({}, {} nodes)",
+            mat.name,
+            material_kinds(mat),
+            mat.nodes.len()
+        );
     }
     let _ = writeln!(s, "  lights       {}", m.lights.len());
     for (i, l) in m.lights.iter().enumerate() {
         let _ = writeln!(s, "    {i}: {}", light(l));
     }
-    let _ = writeln!(s, "  textures     {} ({} texels)", m.textures.len(), blob.texels.len());
+    let _ = writeln!(
+        s,
+        "  textures     {} ({} texels)",
+        m.textures.len(),
+        blob.texels.len()
+    );
     for (i, t) in m.textures.iter().enumerate() {
         let _ = writeln!(
             s,
@@ -119,11 +155,23 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
     );
     let renderer = match m.renderer {
         Renderer::Raycasting => "raycasting".to_string(),
-        Renderer::RecursiveRaytracing { max_depth, samples_per_pixel } => {
-            format!("{} (maxDepth {max_depth}, {samples_per_pixel} spp)", renderer_name(&m.renderer))
+        Renderer::RecursiveRaytracing {
+            max_depth,
+            samples_per_pixel,
+        } => {
+            format!(
+                "{} (maxDepth {max_depth}, {samples_per_pixel} spp)",
+                renderer_name(&m.renderer)
+            )
         }
-        Renderer::Pathtracing { samples_per_pixel, direct_only } => {
-            format!("{} ({samples_per_pixel} spp, directOnly {direct_only})", renderer_name(&m.renderer))
+        Renderer::Pathtracing {
+            samples_per_pixel,
+            direct_only,
+        } => {
+            format!(
+                "{} ({samples_per_pixel} spp, directOnly {direct_only})",
+                renderer_name(&m.renderer)
+            )
         }
     };
     let _ = writeln!(s, "  renderer     {renderer}");

@@ -10,7 +10,9 @@
 //! `att(d) = a0 + a1 d + a2 d^2`; the default `0 0 1` is the physical
 //! inverse-square law.
 
-use crate::geometry::{hit_point, spawn_ray, spawn_ray_to, spawn_ray_to_point, Intersector, Ray, SHADOW_EPSILON};
+use crate::geometry::{
+    hit_point, spawn_ray, spawn_ray_to, spawn_ray_to_point, Intersector, Ray, SHADOW_EPSILON,
+};
 use crate::sampling::{sample_cdf, sample_uniform_triangle, Rng};
 use crate::shading::frame::normalize_or;
 use crate::shading::{Bsdf, SurfacePoint};
@@ -69,13 +71,29 @@ fn attenuated(value: Vec3, att: [f32; 3], d: f32) -> Option<Vec3> {
 pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Option<LightSample> {
     let shadow_to = |target: Vec3| spawn_ray_to_point(sp.p, sp.p_err, sp.ng, target);
     let s = match *light {
-        Light::Point { position, power, attenuation: att } => {
+        Light::Point {
+            position,
+            power,
+            attenuation: att,
+        } => {
             let pos = Vec3::from_array(position);
             let (wi, d) = toward(sp.p, pos)?;
             let incident = attenuated(point_intensity(Vec3::from_array(power)), att, d)?;
-            LightSample { wi, incident, shadow: shadow_to(pos), t_max: 1.0 - SHADOW_EPSILON }
+            LightSample {
+                wi,
+                incident,
+                shadow: shadow_to(pos),
+                t_max: 1.0 - SHADOW_EPSILON,
+            }
         }
-        Light::Spot { position, direction, power, cutoff_deg, sharpness, attenuation: att } => {
+        Light::Spot {
+            position,
+            direction,
+            power,
+            cutoff_deg,
+            sharpness,
+            attenuation: att,
+        } => {
             let pos = Vec3::from_array(position);
             let (wi, d) = toward(sp.p, pos)?;
             let falloff = spot_falloff(Vec3::from_array(direction).dot(-wi), cutoff_deg, sharpness);
@@ -83,9 +101,17 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
                 return None;
             }
             let incident = attenuated(point_intensity(Vec3::from_array(power)) * falloff, att, d)?;
-            LightSample { wi, incident, shadow: shadow_to(pos), t_max: 1.0 - SHADOW_EPSILON }
+            LightSample {
+                wi,
+                incident,
+                shadow: shadow_to(pos),
+                t_max: 1.0 - SHADOW_EPSILON,
+            }
         }
-        Light::Directional { direction, irradiance } => {
+        Light::Directional {
+            direction,
+            irradiance,
+        } => {
             let wi = normalize_or(-Vec3::from_array(direction), Vec3::ZERO);
             LightSample {
                 wi,
@@ -94,10 +120,22 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
                 t_max: f32::INFINITY,
             }
         }
-        Light::Area { attenuation: att, radiance, first, count, .. } => {
-            let tris = blob.emitter_tris.get(first as usize..(first as usize).checked_add(count as usize)?)?;
+        Light::Area {
+            attenuation: att,
+            radiance,
+            first,
+            count,
+            ..
+        } => {
+            let tris = blob
+                .emitter_tris
+                .get(first as usize..(first as usize).checked_add(count as usize)?)?;
             let (k, p_tri) = sample_cdf(tris.len(), |i| tris[i].cdf, u[0])?;
-            let v = blob.triangles.get(tris[k].triangle as usize)?.v.map(Vec3::from_array);
+            let v = blob
+                .triangles
+                .get(tris[k].triangle as usize)?
+                .v
+                .map(Vec3::from_array);
             let dv = v.map(|x| x.as_dvec3());
             let cross = (dv[1] - dv[0]).cross(dv[2] - dv[0]);
             let area = 0.5 * cross.length();
@@ -160,7 +198,9 @@ pub fn direct<I: Intersector>(
     }
     for light in &blob.manifest.lights {
         let u = [rng.uniform(), rng.uniform(), rng.uniform()];
-        let Some(s) = sample(blob, light, sp, u) else { continue };
+        let Some(s) = sample(blob, light, sp, u) else {
+            continue;
+        };
         if s.wi.dot(sp.ng) <= 0.0 {
             continue;
         }
@@ -190,7 +230,11 @@ mod tests {
         let light_pos = Vec3::new(0.3, -0.2, 2.0);
         let mut b = SceneBuilder::new();
         b.quad_z(0.0, 10.0, 0);
-        b.light(Light::Point { position: light_pos.to_array(), power, attenuation: att });
+        b.light(Light::Point {
+            position: light_pos.to_array(),
+            power,
+            attenuation: att,
+        });
         let bytes = b.finish();
         let buf = formats::AlignedBuf::new(&bytes);
         let blob = formats::Blob::parse(buf.as_bytes()).unwrap();
@@ -204,10 +248,15 @@ mod tests {
             let to = light_pos - Vec3::new(x, y, 0.0);
             let d = to.length();
             let cos = to.z / d;
-            let want = Vec3::from_array(power) / (4.0 * PI) / (att[0] + att[1] * d + att[2] * d * d);
+            let want =
+                Vec3::from_array(power) / (4.0 * PI) / (att[0] + att[1] * d + att[2] * d * d);
             // E = incident * cos.
             let e = s.incident * s.wi.dot(sp.ng);
-            assert!((e - want * cos).abs().max_element() < 1e-5 * want.x, "{e:?} vs {:?}", want * cos);
+            assert!(
+                (e - want * cos).abs().max_element() < 1e-5 * want.x,
+                "{e:?} vs {:?}",
+                want * cos
+            );
             assert!(!accel.any_hit(&s.shadow, s.t_max));
         }
     }
@@ -249,14 +298,24 @@ mod tests {
             }
         }
         let want = radiance as f64 * 0.04 / 16.0;
-        assert!((sum / n as f64 - want).abs() < 0.01 * want, "{} vs {want}", sum / n as f64);
+        assert!(
+            (sum / n as f64 - want).abs() < 0.01 * want,
+            "{} vs {want}",
+            sum / n as f64
+        );
         // Seen from above, the emitter's back face emits nothing.
         let up = Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z);
         let h = accel.closest_hit(&up, f32::INFINITY).unwrap();
-        assert_eq!(emitted(&blob, &SurfacePoint::new(&blob, &up, &h)), Vec3::ZERO);
+        assert_eq!(
+            emitted(&blob, &SurfacePoint::new(&blob, &up, &h)),
+            Vec3::ZERO
+        );
         let from_below = Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::Z);
         let h = accel.closest_hit(&from_below, f32::INFINITY).unwrap();
-        assert_eq!(emitted(&blob, &SurfacePoint::new(&blob, &from_below, &h)), Vec3::splat(radiance));
+        assert_eq!(
+            emitted(&blob, &SurfacePoint::new(&blob, &from_below, &h)),
+            Vec3::splat(radiance)
+        );
     }
 
     #[test]
@@ -264,8 +323,16 @@ mod tests {
         let mut b = SceneBuilder::new();
         b.quad_z(0.0, 10.0, 0);
         b.quad_z(1.0, 0.5, 0); // a small occluder between plane and light
-        b.light(Light::Point { position: [0.0, 0.0, 2.0], power: [10.0; 3], attenuation: [0.0, 0.0, 1.0] });
-        b.light(Light::Point { position: [3.0, 0.0, -2.0], power: [10.0; 3], attenuation: [0.0, 0.0, 1.0] });
+        b.light(Light::Point {
+            position: [0.0, 0.0, 2.0],
+            power: [10.0; 3],
+            attenuation: [0.0, 0.0, 1.0],
+        });
+        b.light(Light::Point {
+            position: [3.0, 0.0, -2.0],
+            power: [10.0; 3],
+            attenuation: [0.0, 0.0, 1.0],
+        });
         let bytes = b.finish();
         let buf = formats::AlignedBuf::new(&bytes);
         let blob = formats::Blob::parse(buf.as_bytes()).unwrap();
@@ -276,13 +343,24 @@ mod tests {
         let mut rng = Rng::new(0, 0);
         // Under the occluder: shadowed; the other light is below the plane.
         let ray = Ray::new(Vec3::new(0.1, 0.1, 0.5), Vec3::NEG_Z);
-        let sp = SurfacePoint::new(&blob, &ray, &accel.closest_hit(&ray, f32::INFINITY).unwrap());
+        let sp = SurfacePoint::new(
+            &blob,
+            &ray,
+            &accel.closest_hit(&ray, f32::INFINITY).unwrap(),
+        );
         materials.bsdf(&sp, &mut bsdf);
-        assert_eq!(direct(&blob, &accel, &sp, &bsdf, &mut rng, &mut stats), Vec3::ZERO);
+        assert_eq!(
+            direct(&blob, &accel, &sp, &bsdf, &mut rng, &mut stats),
+            Vec3::ZERO
+        );
         assert_eq!(stats.shadow_rays, 1);
         // Away from the occluder: lit.
         let ray = Ray::new(Vec3::new(2.0, 0.0, 0.5), Vec3::NEG_Z);
-        let sp = SurfacePoint::new(&blob, &ray, &accel.closest_hit(&ray, f32::INFINITY).unwrap());
+        let sp = SurfacePoint::new(
+            &blob,
+            &ray,
+            &accel.closest_hit(&ray, f32::INFINITY).unwrap(),
+        );
         materials.bsdf(&sp, &mut bsdf);
         assert!(direct(&blob, &accel, &sp, &bsdf, &mut rng, &mut stats).x > 0.0);
     }

@@ -17,13 +17,20 @@ use std::path::{Path, PathBuf};
 pub enum LoadError {
     /// The file could not be opened, inspected or mapped.
     #[error("{}: cannot read the blob: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     /// The path names a directory or another non-file.
     #[error("{}: not a regular file", path.display())]
     NotAFile { path: PathBuf },
     /// The file starts like a blob but ends inside the header.
     #[error("{}: truncated kiln blob ({len} bytes, shorter than its {header}-byte header): recompile with scenec", path.display())]
-    Truncated { path: PathBuf, len: u64, header: usize },
+    Truncated {
+        path: PathBuf,
+        len: u64,
+        header: usize,
+    },
     /// The bytes are not a valid blob (bad magic, version, checksum, index...).
     #[error("{}: {source}", path.display())]
     Blob { path: PathBuf, source: BlobError },
@@ -54,11 +61,16 @@ pub struct BlobFile {
 /// Opens and maps `path`. Fails if the file cannot be read; the contents are
 /// checked by [`BlobFile::parse`].
 pub fn open(path: &Path) -> Result<BlobFile, LoadError> {
-    let io = |source| LoadError::Io { path: path.to_owned(), source };
+    let io = |source| LoadError::Io {
+        path: path.to_owned(),
+        source,
+    };
     let file = File::open(path).map_err(io)?;
     let meta = file.metadata().map_err(io)?;
     if !meta.is_file() {
-        return Err(LoadError::NotAFile { path: path.to_owned() });
+        return Err(LoadError::NotAFile {
+            path: path.to_owned(),
+        });
     }
     let map = if meta.len() == 0 {
         None
@@ -71,7 +83,10 @@ pub fn open(path: &Path) -> Result<BlobFile, LoadError> {
         // modified in place; we accept that contract as memmap2 users do.
         Some(unsafe { memmap2::Mmap::map(&file) }.map_err(io)?)
     };
-    Ok(BlobFile { path: path.to_owned(), map })
+    Ok(BlobFile {
+        path: path.to_owned(),
+        map,
+    })
 }
 
 impl BlobFile {
@@ -95,11 +110,19 @@ impl BlobFile {
 /// not mapped, e.g. [`formats::AlignedBuf`] in tests).
 pub fn parse_bytes<'a>(path: &Path, bytes: &'a [u8]) -> Result<Blob<'a>, LoadError> {
     let header = std::mem::size_of::<Header>();
-    let starts_like_blob = !bytes.is_empty() && MAGIC.starts_with(&bytes[..bytes.len().min(MAGIC.len())]);
+    let starts_like_blob =
+        !bytes.is_empty() && MAGIC.starts_with(&bytes[..bytes.len().min(MAGIC.len())]);
     if bytes.len() < header && starts_like_blob {
-        return Err(LoadError::Truncated { path: path.to_owned(), len: bytes.len() as u64, header });
+        return Err(LoadError::Truncated {
+            path: path.to_owned(),
+            len: bytes.len() as u64,
+            header,
+        });
     }
-    Blob::parse(bytes).map_err(|source| LoadError::Blob { path: path.to_owned(), source })
+    Blob::parse(bytes).map_err(|source| LoadError::Blob {
+        path: path.to_owned(),
+        source,
+    })
 }
 
 #[cfg(test)]
@@ -136,7 +159,10 @@ mod tests {
     fn missing_file_is_a_clear_error() {
         let err = open(Path::new("/nonexistent/scene.bin")).unwrap_err();
         let msg = err.to_string();
-        assert!(msg.starts_with("/nonexistent/scene.bin: cannot read the blob"), "{msg}");
+        assert!(
+            msg.starts_with("/nonexistent/scene.bin: cannot read the blob"),
+            "{msg}"
+        );
     }
 
     #[test]

@@ -99,7 +99,10 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
     }
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
         if !dir.is_dir() {
-            return fail(format_args!("{}: output directory does not exist", dir.display()), 2);
+            return fail(
+                format_args!("{}: output directory does not exist", dir.display()),
+                2,
+            );
         }
     }
     let start = Instant::now();
@@ -134,11 +137,21 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
         eprintln!("stats: camera rays      {}", s.camera_rays);
         eprintln!("stats: shadow rays      {}", s.shadow_rays);
         eprintln!("stats: non-finite fixed {}", s.nonfinite_samples);
-        eprintln!("stats: render time      {secs:.3} s on {} threads", out.threads);
-        eprintln!("stats: total time       {:.3} s (load, render, write)", start.elapsed().as_secs_f64());
+        eprintln!(
+            "stats: render time      {secs:.3} s on {} threads",
+            out.threads
+        );
+        eprintln!(
+            "stats: total time       {:.3} s (load, render, write)",
+            start.elapsed().as_secs_f64()
+        );
     }
     if !cli.quiet {
-        let mrays = if secs > 0.0 { out.stats.rays() as f64 / secs / 1e6 } else { 0.0 };
+        let mrays = if secs > 0.0 {
+            out.stats.rays() as f64 / secs / 1e6
+        } else {
+            0.0
+        };
         eprintln!(
             "kernel: {} {}x{} ({}, {} threads) in {secs:.2} s, {:.2} Mrays/s -> {}",
             out.renderer,
@@ -159,7 +172,10 @@ fn main() -> ExitCode {
         (Some(Command::Info { scene }), _, _) => info(scene),
         (None, Some(scene), Some(output)) => render(&cli, scene, output),
         // clap enforces SCENE and -o without a subcommand.
-        _ => fail("expected `kernel SCENE.bin -o OUT` or `kernel info SCENE.bin`", 2),
+        _ => fail(
+            "expected `kernel SCENE.bin -o OUT` or `kernel info SCENE.bin`",
+            2,
+        ),
     }
 }
 
@@ -175,7 +191,17 @@ mod tests {
 
     #[test]
     fn parses_render_and_info() {
-        let c = Cli::try_parse_from(["kernel", "s.bin", "-o", "o.png", "--seed", "3", "--threads", "2"]).unwrap();
+        let c = Cli::try_parse_from([
+            "kernel",
+            "s.bin",
+            "-o",
+            "o.png",
+            "--seed",
+            "3",
+            "--threads",
+            "2",
+        ])
+        .unwrap();
         assert!(c.command.is_none());
         assert_eq!(c.scene.as_deref(), Some(Path::new("s.bin")));
         assert_eq!((c.seed, c.threads), (3, Some(2)));

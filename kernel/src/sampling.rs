@@ -27,7 +27,10 @@ impl Rng {
     /// The generator of stream `sequence` started at `offset` (pbrt-v4's
     /// `SetSequence`).
     pub fn new(sequence: u64, offset: u64) -> Rng {
-        let mut rng = Rng { state: 0, inc: (sequence << 1) | 1 };
+        let mut rng = Rng {
+            state: 0,
+            inc: (sequence << 1) | 1,
+        };
         rng.next_u32();
         rng.state = rng.state.wrapping_add(offset);
         rng.next_u32();
@@ -107,7 +110,9 @@ mod tests {
 
     #[test]
     fn streams_are_deterministic_and_distinct() {
-        let a: Vec<u32> = (0..4).map(|_| Rng::for_sample(1, 2, 3).next_u32()).collect();
+        let a: Vec<u32> = (0..4)
+            .map(|_| Rng::for_sample(1, 2, 3).next_u32())
+            .collect();
         assert!(a.windows(2).all(|w| w[0] == w[1]));
         let mut x = Rng::for_sample(1, 2, 3);
         let mut y = Rng::for_sample(1, 3, 3);
@@ -146,7 +151,10 @@ mod tests {
             }
         }
         // Uniform on the triangle: every barycentric has mean 1/3.
-        assert!(mean.iter().all(|m| (m - 1.0 / 3.0).abs() < 0.01), "{mean:?}");
+        assert!(
+            mean.iter().all(|m| (m - 1.0 / 3.0).abs() < 0.01),
+            "{mean:?}"
+        );
     }
 
     #[test]

@@ -17,7 +17,9 @@ pub mod frame;
 pub mod texture;
 
 use crate::geometry::{hit_point, Hit, Ray};
-use formats::{Blob, BsdfNode, ColorSource, ScalarSource, NO_LIGHT, SHADING_HAS_NORMALS, SHADING_HAS_UVS};
+use formats::{
+    Blob, BsdfNode, ColorSource, ScalarSource, NO_LIGHT, SHADING_HAS_NORMALS, SHADING_HAS_UVS,
+};
 use frame::{coordinate_system, face_forward, normalize_or, Frame};
 use glam::{DVec3, Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
@@ -56,13 +58,21 @@ impl SurfacePoint {
         let (p, p_err) = hit_point(hit.b, v[0], v[1], v[2]);
         // The geometric normal in f64, so that tiny triangles still have one.
         let dv = v.map(|x| x.as_dvec3());
-        let ng_front = normalize_or((dv[1] - dv[0]).cross(dv[2] - dv[0]).normalize_or_zero().as_vec3(), Vec3::Z);
+        let ng_front = normalize_or(
+            (dv[1] - dv[0])
+                .cross(dv[2] - dv[0])
+                .normalize_or_zero()
+                .as_vec3(),
+            Vec3::Z,
+        );
         let front = ng_front.dot(ray.d) <= 0.0;
         let side = if front { 1.0 } else { -1.0 };
 
         let sh = &blob.shading[i];
         let b = hit.b;
-        let lerp3 = |a: [[f32; 3]; 3]| b[0] * Vec3::from(a[0]) + b[1] * Vec3::from(a[1]) + b[2] * Vec3::from(a[2]);
+        let lerp3 = |a: [[f32; 3]; 3]| {
+            b[0] * Vec3::from(a[0]) + b[1] * Vec3::from(a[1]) + b[2] * Vec3::from(a[2])
+        };
         let ns_front = if sh.flags & SHADING_HAS_NORMALS != 0 {
             face_forward(normalize_or(lerp3(sh.n), ng_front), ng_front)
         } else {
@@ -85,7 +95,11 @@ impl SurfacePoint {
             front,
             wo: normalize_or(-ray.d, side * ng_front),
             uv,
-            frame: Frame { n: ns_front, dpdu, dpdv },
+            frame: Frame {
+                n: ns_front,
+                dpdu,
+                dpdv,
+            },
             ng_front,
             tri: hit.tri,
             material: info.material,
@@ -202,9 +216,23 @@ pub struct Materials<'a> {
 
 impl<'a> Materials<'a> {
     pub fn new(blob: &'a Blob<'a>) -> Result<Materials<'a>, MaterialError> {
-        let paths = blob.manifest.materials.iter().map(unfold).collect::<Result<_, _>>()?;
-        let textures = blob.manifest.textures.iter().map(|d| Texture::new(d, blob.texels)).collect();
-        Ok(Materials { blob, paths, textures })
+        let paths = blob
+            .manifest
+            .materials
+            .iter()
+            .map(unfold)
+            .collect::<Result<_, _>>()?;
+        let textures = blob
+            .manifest
+            .textures
+            .iter()
+            .map(|d| Texture::new(d, blob.texels))
+            .collect();
+        Ok(Materials {
+            blob,
+            paths,
+            textures,
+        })
     }
 
     /// The texture with this manifest index (black if out of range).
@@ -217,7 +245,8 @@ impl<'a> Materials<'a> {
     pub fn bsdf(&self, sp: &SurfacePoint, out: &mut Bsdf) {
         out.lobes.clear();
         let m = sp.material as usize;
-        let (Some(mat), Some(paths)) = (self.blob.manifest.materials.get(m), self.paths.get(m)) else {
+        let (Some(mat), Some(paths)) = (self.blob.manifest.materials.get(m), self.paths.get(m))
+        else {
             return;
         };
         let side = if sp.front { 1.0 } else { -1.0 };
@@ -229,7 +258,12 @@ impl<'a> Materials<'a> {
                         Some(t) => frame::normal_map(frame, t, sp.uv, sp.ng_front),
                         None => frame,
                     },
-                    BsdfNode::BumpMap { texture, scale, channel, .. } => match self.texture(*texture) {
+                    BsdfNode::BumpMap {
+                        texture,
+                        scale,
+                        channel,
+                        ..
+                    } => match self.texture(*texture) {
                         Some(t) => frame::bump_map(frame, t, *scale, *channel, sp.uv, sp.ng_front),
                         None => frame,
                     },
@@ -238,9 +272,15 @@ impl<'a> Materials<'a> {
             }
             let n = side * frame.n;
             let lobe = match &mat.nodes[path.leaf as usize] {
-                BsdfNode::Diffuse { albedo } => Lobe { kind: LobeKind::Diffuse, albedo: self.color(albedo, sp.uv), n },
+                BsdfNode::Diffuse { albedo } => Lobe {
+                    kind: LobeKind::Diffuse,
+                    albedo: self.color(albedo, sp.uv),
+                    n,
+                },
                 BsdfNode::Phong { albedo, sharpness } => Lobe {
-                    kind: LobeKind::Phong { sharpness: self.scalar(sharpness, sp.uv) },
+                    kind: LobeKind::Phong {
+                        sharpness: self.scalar(sharpness, sp.uv),
+                    },
                     albedo: self.color(albedo, sp.uv),
                     n,
                 },
@@ -255,7 +295,9 @@ impl<'a> Materials<'a> {
     fn color(&self, c: &ColorSource, uv: Vec2) -> Vec3 {
         let v = match c {
             ColorSource::Const(v) => Vec3::from_array(*v),
-            ColorSource::Texture { texture } => self.texture(*texture).map_or(Vec3::ZERO, |t| t.lookup(uv).truncate()),
+            ColorSource::Texture { texture } => self
+                .texture(*texture)
+                .map_or(Vec3::ZERO, |t| t.lookup(uv).truncate()),
         };
         if v.is_finite() {
             v.max(Vec3::ZERO)
@@ -267,8 +309,15 @@ impl<'a> Materials<'a> {
     fn scalar(&self, s: &ScalarSource, uv: Vec2) -> f32 {
         let v = match s {
             ScalarSource::Const(v) => *v,
-            ScalarSource::Texture { texture, channel, scale } => {
-                scale * self.texture(*texture).map_or(0.0, |t| t.lookup(uv)[(*channel as usize).min(3)])
+            ScalarSource::Texture {
+                texture,
+                channel,
+                scale,
+            } => {
+                scale
+                    * self
+                        .texture(*texture)
+                        .map_or(0.0, |t| t.lookup(uv)[(*channel as usize).min(3)])
             }
         };
         if v.is_finite() {
@@ -292,14 +341,19 @@ fn unfold(mat: &formats::Material) -> Result<Vec<LeafPath>, MaterialError> {
         if visits > 16 * MAX_LEAVES {
             return Err(too_complex());
         }
-        let Some(node) = mat.nodes.get(i as usize) else { continue };
+        let Some(node) = mat.nodes.get(i as usize) else {
+            continue;
+        };
         match node {
             BsdfNode::Diffuse { .. } | BsdfNode::Phong { .. } => {
                 if out.len() == MAX_LEAVES {
                     return Err(too_complex());
                 }
                 // Innermost map first.
-                out.push(LeafPath { leaf: i, maps: maps.iter().rev().copied().collect() });
+                out.push(LeafPath {
+                    leaf: i,
+                    maps: maps.iter().rev().copied().collect(),
+                });
             }
             BsdfNode::Sum(children) => {
                 // Reverse, so that leaves come out in document order.
@@ -328,11 +382,17 @@ mod tests {
 
     fn mat(nodes: Vec<BsdfNode>) -> Material {
         let root = nodes.len() as u32 - 1;
-        Material { name: "m".into(), nodes, root }
+        Material {
+            name: "m".into(),
+            nodes,
+            root,
+        }
     }
 
     fn diffuse(a: f32) -> BsdfNode {
-        BsdfNode::Diffuse { albedo: ColorSource::Const([a; 3]) }
+        BsdfNode::Diffuse {
+            albedo: ColorSource::Const([a; 3]),
+        }
     }
 
     #[test]
@@ -341,14 +401,31 @@ mod tests {
         let m = mat(vec![
             diffuse(0.1),
             diffuse(0.2),
-            BsdfNode::BumpMap { texture: 0, scale: 1.0, channel: 0, inner: 0 },
-            BsdfNode::NormalMap { texture: 0, inner: 2 },
+            BsdfNode::BumpMap {
+                texture: 0,
+                scale: 1.0,
+                channel: 0,
+                inner: 0,
+            },
+            BsdfNode::NormalMap {
+                texture: 0,
+                inner: 2,
+            },
             BsdfNode::Sum(vec![3, 1]),
         ]);
         let paths = unfold(&m).unwrap();
         assert_eq!(
             paths,
-            vec![LeafPath { leaf: 0, maps: vec![2, 3] }, LeafPath { leaf: 1, maps: vec![] }]
+            vec![
+                LeafPath {
+                    leaf: 0,
+                    maps: vec![2, 3]
+                },
+                LeafPath {
+                    leaf: 1,
+                    maps: vec![]
+                }
+            ]
         );
     }
 
@@ -358,13 +435,20 @@ mod tests {
         for i in 0..64u32 {
             nodes.push(BsdfNode::Sum(vec![i, i]));
         }
-        assert!(matches!(unfold(&mat(nodes)), Err(MaterialError::TooComplex(_))));
+        assert!(matches!(
+            unfold(&mat(nodes)),
+            Err(MaterialError::TooComplex(_))
+        ));
     }
 
     #[test]
     fn lobes_evaluate_their_formulas() {
         let n = Vec3::Z;
-        let d = Lobe { kind: LobeKind::Diffuse, albedo: Vec3::splat(0.5), n };
+        let d = Lobe {
+            kind: LobeKind::Diffuse,
+            albedo: Vec3::splat(0.5),
+            n,
+        };
         let wi = Vec3::new(0.6, 0.0, 0.8);
         assert!((d.f(n, wi) - Vec3::splat(0.5 / PI)).length() < 1e-7);
         let bsdf = Bsdf { lobes: vec![d] };
@@ -373,7 +457,11 @@ mod tests {
         assert_eq!(bsdf.eval_cos(n, -wi), Vec3::ZERO);
         // Phong: at the mirror direction cos a = 1; at 60 degrees off, cos a = 1/2.
         let s = 10.0;
-        let p = Lobe { kind: LobeKind::Phong { sharpness: s }, albedo: Vec3::ONE, n };
+        let p = Lobe {
+            kind: LobeKind::Phong { sharpness: s },
+            albedo: Vec3::ONE,
+            n,
+        };
         let wo = Vec3::new(-0.6, 0.0, 0.8);
         let peak = (s + 2.0) / (2.0 * PI);
         assert!((p.f(wo, wi).x - peak).abs() < 1e-5);
@@ -383,7 +471,11 @@ mod tests {
         assert!((p.f(wo, off).x - peak * 0.5f32.powf(s)).abs() < 1e-5);
         assert!(p.f(wo, wi60).x > p.f(wo, off).x);
         // Sharpness 0 is the diffuse lobe.
-        let p0 = Lobe { kind: LobeKind::Phong { sharpness: 0.0 }, albedo: Vec3::ONE, n };
+        let p0 = Lobe {
+            kind: LobeKind::Phong { sharpness: 0.0 },
+            albedo: Vec3::ONE,
+            n,
+        };
         assert!((p0.f(wo, -wo + 2.0 * Vec3::Z).x - 1.0 / PI).abs() < 1e-6);
     }
 }

@@ -20,7 +20,13 @@ pub struct SceneBuilder {
 
 /// A material with one diffuse lobe.
 pub fn diffuse(name: &str, albedo: [f32; 3]) -> Material {
-    Material { name: name.into(), nodes: vec![BsdfNode::Diffuse { albedo: ColorSource::Const(albedo) }], root: 0 }
+    Material {
+        name: name.into(),
+        nodes: vec![BsdfNode::Diffuse {
+            albedo: ColorSource::Const(albedo),
+        }],
+        root: 0,
+    }
 }
 
 impl SceneBuilder {
@@ -62,8 +68,14 @@ impl SceneBuilder {
 
     /// Adds one triangle (CCW seen from its front).
     pub fn triangle(&mut self, v: [Vec3; 3], material: u32, light: u32) -> u32 {
-        self.triangles.push(Triangle { v: v.map(|p| p.to_array()) });
-        self.shading.push(TriShading { n: [[0.0; 3]; 3], uv: [[0.0; 2]; 3], flags: 0 });
+        self.triangles.push(Triangle {
+            v: v.map(|p| p.to_array()),
+        });
+        self.shading.push(TriShading {
+            n: [[0.0; 3]; 3],
+            uv: [[0.0; 2]; 3],
+            flags: 0,
+        });
         self.info.push(TriInfo { material, light });
         self.triangles.len() as u32 - 1
     }
@@ -90,7 +102,11 @@ impl SceneBuilder {
     /// A square area light `[-half, half]^2` at height `z` whose front faces
     /// -z, reflecting nothing.
     pub fn area_light_quad_facing_down(&mut self, z: f32, half: f32, radiance: f32) -> usize {
-        let null = self.material(Material { name: "null".into(), nodes: vec![BsdfNode::Sum(vec![])], root: 0 });
+        let null = self.material(Material {
+            name: "null".into(),
+            nodes: vec![BsdfNode::Sum(vec![])],
+            root: 0,
+        });
         let light = self.lights.len() as u32;
         let p = [
             Vec3::new(-half, -half, z),
@@ -102,8 +118,14 @@ impl SceneBuilder {
         let b = self.triangle([p[0], p[2], p[3]], null, light);
         let area = 4.0 * half * half;
         let first = self.emitters.len() as u32;
-        self.emitters.push(EmitterTri { triangle: a, cdf: 0.5 });
-        self.emitters.push(EmitterTri { triangle: b, cdf: 1.0 });
+        self.emitters.push(EmitterTri {
+            triangle: a,
+            cdf: 0.5,
+        });
+        self.emitters.push(EmitterTri {
+            triangle: b,
+            cdf: 1.0,
+        });
         self.light(Light::Area {
             power: [radiance * std::f32::consts::PI * area; 3],
             attenuation: [0.0, 0.0, 1.0],
@@ -143,7 +165,10 @@ impl SceneBuilder {
 
     /// The blob's bytes.
     pub fn finish(&self) -> Vec<u8> {
-        let mut bounds = Aabb { min: [f32::INFINITY; 3], max: [f32::NEG_INFINITY; 3] };
+        let mut bounds = Aabb {
+            min: [f32::INFINITY; 3],
+            max: [f32::NEG_INFINITY; 3],
+        };
         for t in &self.triangles {
             for v in &t.v {
                 for k in 0..3 {
@@ -157,12 +182,19 @@ impl SceneBuilder {
             compiler_version: "test".into(),
             camera: self.camera,
             renderer: self.renderer,
-            intersector: if self.bvh { Intersector::Bvh } else { Intersector::Linear },
+            intersector: if self.bvh {
+                Intersector::Bvh
+            } else {
+                Intersector::Linear
+            },
             materials: self.materials.clone(),
             textures: self.textures.clone(),
             lights: self.lights.clone(),
             bounds,
-            stats: CompileStats { triangles: self.triangles.len() as u64, ..Default::default() },
+            stats: CompileStats {
+                triangles: self.triangles.len() as u64,
+                ..Default::default()
+            },
         };
         let mut w = BlobWriter::new();
         w.manifest(&manifest);
@@ -184,7 +216,10 @@ impl SceneBuilder {
         let emitters: Vec<EmitterTri> = self
             .emitters
             .iter()
-            .map(|e| EmitterTri { triangle: new_index[e.triangle as usize], cdf: e.cdf })
+            .map(|e| EmitterTri {
+                triangle: new_index[e.triangle as usize],
+                cdf: e.cdf,
+            })
             .collect();
         w.pod(SectionKind::Triangles, &tris);
         w.pod(SectionKind::Shading, &shading);
@@ -207,7 +242,11 @@ impl SceneBuilder {
 pub fn quad_with_point_light() -> SceneBuilder {
     let mut b = SceneBuilder::new();
     b.quad_z(0.0, 2.0, 0);
-    b.light(Light::Point { position: [0.0, 0.0, 5.0], power: [100.0; 3], attenuation: [0.0, 0.0, 1.0] });
+    b.light(Light::Point {
+        position: [0.0, 0.0, 5.0],
+        power: [100.0; 3],
+        attenuation: [0.0, 0.0, 1.0],
+    });
     b
 }
 
@@ -245,10 +284,17 @@ fn build(tris: &[Triangle], items: &mut [u32], offset: u32, nodes: &mut Vec<BvhN
         clo = clo.min(centroid(t));
         chi = chi.max(centroid(t));
     }
-    nodes.push(BvhNode { min: lo.to_array(), index: offset, max: hi.to_array(), count: items.len() as u32 });
+    nodes.push(BvhNode {
+        min: lo.to_array(),
+        index: offset,
+        max: hi.to_array(),
+        count: items.len() as u32,
+    });
     if items.len() > 1 {
         let axis = (chi - clo).max_position();
-        items.sort_by(|&a, &b| centroid(&tris[a as usize])[axis].total_cmp(&centroid(&tris[b as usize])[axis]));
+        items.sort_by(|&a, &b| {
+            centroid(&tris[a as usize])[axis].total_cmp(&centroid(&tris[b as usize])[axis])
+        });
         let mid = items.len() / 2;
         let (left, right) = items.split_at_mut(mid);
         build(tris, left, offset, nodes);

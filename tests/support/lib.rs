@@ -39,7 +39,9 @@ pub fn compile_text(xml: &str, extra: &[(&str, &[u8])]) -> (String, Option<scene
         std::fs::write(p, bytes).unwrap();
     }
     let c = scenec::compile(&path);
-    let diags = c.render_diagnostics(false).replace(&path.display().to_string(), "scene.xml");
+    let diags = c
+        .render_diagnostics(false)
+        .replace(&path.display().to_string(), "scene.xml");
     (diags, c.output)
 }
 
@@ -53,6 +55,9 @@ pub fn compile_ok(xml: &str) -> (String, scenec::Output) {
 /// Compiles text that must fail; returns the rendered diagnostics.
 pub fn compile_err(xml: &str) -> String {
     let (d, out) = compile_text(xml, &[]);
-    assert!(out.is_none(), "expected an error, got none; diagnostics:\n{d}");
+    assert!(
+        out.is_none(),
+        "expected an error, got none; diagnostics:\n{d}"
+    );
     d
 }

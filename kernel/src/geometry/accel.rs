@@ -7,7 +7,8 @@
 //! by the lowest triangle index. [`Accel`] picks one from the manifest; the
 //! renderers are generic over [`Intersector`] so that a wider BVH can slot in.
 
-use super::{gamma, intersect_triangle, Ray};
+use super::triangle::{intersect_sheared, ShearedRay, TriHit};
+use super::{gamma, Ray};
 use formats::{BvhNode, Triangle};
 use glam::Vec3;
 
@@ -33,13 +34,17 @@ pub trait Intersector: Sync {
 
 #[inline]
 fn vertices(t: &Triangle) -> (Vec3, Vec3, Vec3) {
-    (Vec3::from_array(t.v[0]), Vec3::from_array(t.v[1]), Vec3::from_array(t.v[2]))
+    (
+        Vec3::from_array(t.v[0]),
+        Vec3::from_array(t.v[1]),
+        Vec3::from_array(t.v[2]),
+    )
 }
 
 #[inline]
-fn test(ray: &Ray, t_max: f32, tri: &Triangle) -> Option<super::TriHit> {
+fn test(ray: &ShearedRay, t_max: f32, tri: &Triangle) -> Option<TriHit> {
     let (a, b, c) = vertices(tri);
-    intersect_triangle(ray, t_max, a, b, c)
+    intersect_sheared(ray, t_max, a, b, c)
 }
 
 /// Tests every triangle, in index order.
@@ -50,13 +55,18 @@ pub struct LinearIntersector<'a> {
 
 impl Intersector for LinearIntersector<'_> {
     fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        let sheared = ShearedRay::new(ray)?;
         let mut best: Option<Hit> = None;
         let mut limit = t_max;
         for (i, tri) in self.triangles.iter().enumerate() {
-            if let Some(h) = test(ray, limit, tri) {
+            if let Some(h) = test(&sheared, limit, tri) {
                 // Strictly closer only: an equal t keeps the lower index.
                 if best.map_or(true, |b| h.t < b.t) {
-                    best = Some(Hit { t: h.t, b: h.b, tri: i as u32 });
+                    best = Some(Hit {
+                        t: h.t,
+                        b: h.b,
+                        tri: i as u32,
+                    });
                     limit = h.t;
                 }
             }
@@ -65,7 +75,12 @@ impl Intersector for LinearIntersector<'_> {
     }
 
     fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
-        self.triangles.iter().any(|tri| test(ray, t_max, tri).is_some())
+        let Some(sheared) = ShearedRay::new(ray) else {
+            return false;
+        };
+        self.triangles
+            .iter()
+            .any(|tri| test(&sheared, t_max, tri).is_some())
     }
 }
 
@@ -88,7 +103,10 @@ struct SlabRay {
 
 impl SlabRay {
     fn new(ray: &Ray) -> SlabRay {
-        SlabRay { o: ray.o, inv_d: ray.d.recip() }
+        SlabRay {
+            o: ray.o,
+            inv_d: ray.d.recip(),
+        }
     }
 
     /// pbrt-v4's robust slab test: the entry distance if the box is hit
@@ -119,7 +137,9 @@ impl SlabRay {
 
 impl BvhIntersector<'_> {
     fn linear(&self) -> LinearIntersector<'_> {
-        LinearIntersector { triangles: self.triangles }
+        LinearIntersector {
+            triangles: self.triangles,
+        }
     }
 }
 
@@ -127,6 +147,7 @@ impl Intersector for BvhIntersector<'_> {
     fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let nodes = self.nodes;
         let slab = SlabRay::new(ray);
+        let sheared = ShearedRay::new(ray)?;
         if nodes.is_empty() || slab.enter(&nodes[0], t_max).is_none() {
             return None;
         }
@@ -141,10 +162,15 @@ impl Intersector for BvhIntersector<'_> {
             if node.count > 0 {
                 let first = node.index as usize;
                 for i in first..first + node.count as usize {
-                    if let Some(h) = test(ray, limit, &self.triangles[i]) {
-                        let better = best.map_or(true, |b| h.t < b.t || (h.t == b.t && (i as u32) < b.tri));
+                    if let Some(h) = test(&sheared, limit, &self.triangles[i]) {
+                        let better =
+                            best.map_or(true, |b| h.t < b.t || (h.t == b.t && (i as u32) < b.tri));
                         if better {
-                            best = Some(Hit { t: h.t, b: h.b, tri: i as u32 });
+                            best = Some(Hit {
+                                t: h.t,
+                                b: h.b,
+                                tri: i as u32,
+                            });
                             limit = h.t;
                         }
                     }
@@ -188,6 +214,9 @@ impl Intersector for BvhIntersector<'_> {
     fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
         let nodes = self.nodes;
         let slab = SlabRay::new(ray);
+        let Some(sheared) = ShearedRay::new(ray) else {
+            return false;
+        };
         if nodes.is_empty() {
             return false;
         }
@@ -200,7 +229,7 @@ impl Intersector for BvhIntersector<'_> {
                 if node.count > 0 {
                     let first = node.index as usize;
                     let tris = &self.triangles[first..first + node.count as usize];
-                    if tris.iter().any(|tri| test(ray, t_max, tri).is_some()) {
+                    if tris.iter().any(|tri| test(&sheared, t_max, tri).is_some()) {
                         return true;
                     }
                 } else {
@@ -233,9 +262,14 @@ impl<'a> Accel<'a> {
     /// The BVH when the blob has one, else the linear intersector.
     pub fn new(blob: &formats::Blob<'a>) -> Accel<'a> {
         if blob.bvh_nodes.is_empty() {
-            Accel::Linear(LinearIntersector { triangles: blob.triangles })
+            Accel::Linear(LinearIntersector {
+                triangles: blob.triangles,
+            })
         } else {
-            Accel::Bvh(BvhIntersector { triangles: blob.triangles, nodes: blob.bvh_nodes })
+            Accel::Bvh(BvhIntersector {
+                triangles: blob.triangles,
+                nodes: blob.bvh_nodes,
+            })
         }
     }
 
@@ -276,7 +310,8 @@ mod tests {
                 let c = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 10.0;
                 let mut v = [[0.0; 3]; 3];
                 for p in &mut v {
-                    *p = (c + Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5).to_array();
+                    *p = (c + Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5)
+                        .to_array();
                 }
                 Triangle { v }
             })
@@ -285,7 +320,9 @@ mod tests {
 
     #[test]
     fn closest_hit_prefers_the_nearer_and_then_the_lower_index() {
-        let quad = |z: f32| Triangle { v: [[-1.0, -1.0, z], [1.0, -1.0, z], [0.0, 1.0, z]] };
+        let quad = |z: f32| Triangle {
+            v: [[-1.0, -1.0, z], [1.0, -1.0, z], [0.0, 1.0, z]],
+        };
         // Triangles 1 and 2 coincide; 0 is farther.
         let tris = [quad(-5.0), quad(-2.0), quad(-2.0)];
         let lin = LinearIntersector { triangles: &tris };
@@ -299,7 +336,10 @@ mod tests {
         let (reordered, nodes) = build_bvh(&tris);
         // The test builder keeps triangle order, so indices agree.
         assert_eq!(reordered, tris);
-        let bvh = BvhIntersector { triangles: &reordered, nodes: &nodes };
+        let bvh = BvhIntersector {
+            triangles: &reordered,
+            nodes: &nodes,
+        };
         assert_eq!(bvh.closest_hit(&ray, f32::INFINITY).unwrap().tri, 1);
     }
 
@@ -310,13 +350,20 @@ mod tests {
         let (tris, nodes) = build_bvh(&tris);
         assert!(nodes.len() > 1);
         let lin = LinearIntersector { triangles: &tris };
-        let bvh = BvhIntersector { triangles: &tris, nodes: &nodes };
+        let bvh = BvhIntersector {
+            triangles: &tris,
+            nodes: &nodes,
+        };
         let mut hits = 0;
         for _ in 0..3000 {
             let o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 14.0 - 2.0;
             let d = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5;
             let ray = Ray::new(o, d);
-            let t_max = if rng.uniform() < 0.3 { rng.uniform() * 10.0 } else { f32::INFINITY };
+            let t_max = if rng.uniform() < 0.3 {
+                rng.uniform() * 10.0
+            } else {
+                f32::INFINITY
+            };
             let a = lin.closest_hit(&ray, t_max);
             let b = bvh.closest_hit(&ray, t_max);
             assert_eq!(a, b, "ray {ray:?}");
@@ -329,11 +376,19 @@ mod tests {
     #[test]
     fn axis_aligned_rays_through_box_faces() {
         // Rays with zero direction components, starting exactly on slab planes.
-        let tris = [Triangle { v: [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] }];
+        let tris = [Triangle {
+            v: [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        }];
         let (tris, nodes) = build_bvh(&tris);
-        let bvh = BvhIntersector { triangles: &tris, nodes: &nodes };
+        let bvh = BvhIntersector {
+            triangles: &tris,
+            nodes: &nodes,
+        };
         let ray = Ray::new(Vec3::new(0.0, 0.25, 1.0), Vec3::NEG_Z);
         let lin = LinearIntersector { triangles: &tris };
-        assert_eq!(bvh.closest_hit(&ray, f32::INFINITY), lin.closest_hit(&ray, f32::INFINITY));
+        assert_eq!(
+            bvh.closest_hit(&ray, f32::INFINITY),
+            lin.closest_hit(&ray, f32::INFINITY)
+        );
     }
 }

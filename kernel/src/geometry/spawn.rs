@@ -67,7 +67,8 @@ mod tests {
         let mut rng = Rng::new(5, 9);
         for scale in [1e-4f32, 1e-2, 1.0, 1e2, 1e4, 1e6] {
             for _ in 0..2000 {
-                let centre = (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5) * 10.0 * scale;
+                let centre =
+                    (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5) * 10.0 * scale;
                 let p0 = centre + sample_uniform_sphere(rng.uniform(), rng.uniform()) * scale;
                 let p1 = centre + sample_uniform_sphere(rng.uniform(), rng.uniform()) * scale;
                 let p2 = centre + sample_uniform_sphere(rng.uniform(), rng.uniform()) * scale;
@@ -78,7 +79,11 @@ mod tests {
                 let ng = ng.normalize();
                 // A camera-like ray hits the triangle somewhere.
                 let (u, v) = (rng.uniform(), rng.uniform());
-                let (u, v) = if u + v > 1.0 { (1.0 - u, 1.0 - v) } else { (u, v) };
+                let (u, v) = if u + v > 1.0 {
+                    (1.0 - u, 1.0 - v)
+                } else {
+                    (u, v)
+                };
                 let target = p0 + u * (p1 - p0) + v * (p2 - p0);
                 let o = target + sample_uniform_sphere(rng.uniform(), rng.uniform()) * 3.0 * scale;
                 let ray = Ray::new(o, target - o);

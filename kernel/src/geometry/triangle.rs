@@ -11,9 +11,58 @@ pub struct TriHit {
     pub b: [f32; 3],
 }
 
-#[inline]
-fn permute(v: Vec3, kx: usize, ky: usize, kz: usize) -> Vec3 {
-    Vec3::new(v[kx], v[ky], v[kz])
+/// The per-ray part of the watertight test: the axis permutation that makes
+/// the largest `|d|` component z, and the shear that maps `d` to +z. Computed
+/// once per ray query instead of once per triangle (as Embree does; pbrt-v4
+/// recomputes it per triangle, with the same result).
+#[derive(Clone, Copy, Debug)]
+pub struct ShearedRay {
+    o: [f32; 3],
+    k: [usize; 3],
+    sx: f32,
+    sy: f32,
+    sz: f32,
+}
+
+impl ShearedRay {
+    /// `None` for a zero or non-finite direction, which hits nothing.
+    #[inline]
+    pub fn new(ray: &Ray) -> Option<ShearedRay> {
+        let ad = ray.d.abs();
+        let kz = if ad.x > ad.y {
+            if ad.x > ad.z {
+                0
+            } else {
+                2
+            }
+        } else if ad.y > ad.z {
+            1
+        } else {
+            2
+        };
+        let kx = if kz == 2 { 0 } else { kz + 1 };
+        let ky = if kx == 2 { 0 } else { kx + 1 };
+        let d = ray.d.to_array();
+        let (dx, dy, dz) = (d[kx], d[ky], d[kz]);
+        if dz == 0.0 || !ray.d.is_finite() {
+            return None;
+        }
+        Some(ShearedRay {
+            o: ray.o.to_array(),
+            k: [kx, ky, kz],
+            sx: -dx / dz,
+            sy: -dy / dz,
+            sz: 1.0 / dz,
+        })
+    }
+
+    /// `p - o`, permuted.
+    #[inline]
+    fn local(&self, p: Vec3) -> Vec3 {
+        let p = p.to_array();
+        let [kx, ky, kz] = self.k;
+        Vec3::new(p[kx] - self.o[kx], p[ky] - self.o[ky], p[kz] - self.o[kz])
+    }
 }
 
 /// Intersects `ray` with the triangle `(p0, p1, p2)` for `t` in `(0, t_max]`.
@@ -22,52 +71,39 @@ fn permute(v: Vec3, kx: usize, ky: usize, kz: usize) -> Vec3 {
 /// ray is translated to the origin, the axes are permuted so that the largest
 /// component of `|d|` is z, the triangle is sheared so that the ray points
 /// along +z, and the 2D edge functions decide. The edge functions are
-/// evaluated from exact `f64` products (pbrt's double-precision
-/// fallback, applied always), so a ray through an edge shared by two
-/// triangles hits at least one of them (no cracks). Both faces are hit;
-/// `t` is conservatively positive.
+/// evaluated from exact `f64` products (pbrt's double-precision fallback,
+/// applied always), so a ray through an edge shared by two triangles hits at
+/// least one of them (no cracks). Both faces are hit; `t` is conservatively
+/// positive.
 #[inline]
 pub fn intersect_triangle(ray: &Ray, t_max: f32, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<TriHit> {
+    intersect_sheared(&ShearedRay::new(ray)?, t_max, p0, p1, p2)
+}
+
+/// [`intersect_triangle`] for a ray prepared with [`ShearedRay::new`].
+#[inline]
+pub fn intersect_sheared(
+    r: &ShearedRay,
+    t_max: f32,
+    p0: Vec3,
+    p1: Vec3,
+    p2: Vec3,
+) -> Option<TriHit> {
     // Degenerate triangles are never hit.
     if (p2 - p0).cross(p1 - p0).length_squared() == 0.0 {
         return None;
     }
-    // Translate to the ray origin.
-    let mut p0t = p0 - ray.o;
-    let mut p1t = p1 - ray.o;
-    let mut p2t = p2 - ray.o;
-    // Permute so that the largest |d| axis is z.
-    let ad = ray.d.abs();
-    let kz = if ad.x > ad.y {
-        if ad.x > ad.z {
-            0
-        } else {
-            2
-        }
-    } else if ad.y > ad.z {
-        1
-    } else {
-        2
-    };
-    let kx = if kz == 2 { 0 } else { kz + 1 };
-    let ky = if kx == 2 { 0 } else { kx + 1 };
-    let d = permute(ray.d, kx, ky, kz);
-    if d.z == 0.0 || !d.is_finite() {
-        return None;
-    }
-    p0t = permute(p0t, kx, ky, kz);
-    p1t = permute(p1t, kx, ky, kz);
-    p2t = permute(p2t, kx, ky, kz);
+    // Translate to the ray origin and permute.
+    let mut p0t = r.local(p0);
+    let mut p1t = r.local(p1);
+    let mut p2t = r.local(p2);
     // Shear so that the ray direction becomes +z.
-    let sx = -d.x / d.z;
-    let sy = -d.y / d.z;
-    let sz = 1.0 / d.z;
-    p0t.x += sx * p0t.z;
-    p0t.y += sy * p0t.z;
-    p1t.x += sx * p1t.z;
-    p1t.y += sy * p1t.z;
-    p2t.x += sx * p2t.z;
-    p2t.y += sy * p2t.z;
+    p0t.x += r.sx * p0t.z;
+    p0t.y += r.sy * p0t.z;
+    p1t.x += r.sx * p1t.z;
+    p1t.y += r.sy * p1t.z;
+    p2t.x += r.sx * p2t.z;
+    p2t.y += r.sy * p2t.z;
     // Edge functions. pbrt-v4 uses `DifferenceOfProducts` in f32 and redoes
     // them in f64 when one is exactly 0; products of two f32 are exact in
     // f64, so computing every edge function that way gives the correctly
@@ -89,9 +125,9 @@ pub fn intersect_triangle(ray: &Ray, t_max: f32, p0: Vec3, p1: Vec3, p2: Vec3) -
         return None;
     }
     // Scaled hit distance, compared against t_max without dividing.
-    p0t.z *= sz;
-    p1t.z *= sz;
-    p2t.z *= sz;
+    p0t.z *= r.sz;
+    p1t.z *= r.sz;
+    p2t.z *= r.sz;
     let t_scaled = e0 * p0t.z + e1 * p1t.z + e2 * p2t.z;
     if det < 0.0 && (t_scaled >= 0.0 || t_scaled < t_max * det) {
         return None;
@@ -114,7 +150,8 @@ pub fn intersect_triangle(ray: &Ray, t_max: f32, p0: Vec3, p1: Vec3, p2: Vec3) -
     let delta_y = gamma(5) * (max_yt + max_zt);
     let delta_e = 2.0 * (gamma(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
     let max_e = Vec3::new(e0, e1, e2).abs().max_element();
-    let delta_t = 3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
+    let delta_t =
+        3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
     if t <= delta_t {
         return None;
     }
@@ -137,7 +174,11 @@ mod tests {
     use crate::sampling::Rng;
 
     fn tri() -> (Vec3, Vec3, Vec3) {
-        (Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0))
+        (
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        )
     }
 
     #[test]
@@ -167,17 +208,54 @@ mod tests {
         let (a, b, c) = tri();
         let down = Vec3::new(0.0, 0.0, -1.0);
         // Outside the triangle.
-        assert!(intersect_triangle(&Ray::new(Vec3::new(0.8, 0.8, 1.0), down), f32::INFINITY, a, b, c).is_none());
-        assert!(intersect_triangle(&Ray::new(Vec3::new(-0.1, 0.5, 1.0), down), f32::INFINITY, a, b, c).is_none());
+        assert!(intersect_triangle(
+            &Ray::new(Vec3::new(0.8, 0.8, 1.0), down),
+            f32::INFINITY,
+            a,
+            b,
+            c
+        )
+        .is_none());
+        assert!(intersect_triangle(
+            &Ray::new(Vec3::new(-0.1, 0.5, 1.0), down),
+            f32::INFINITY,
+            a,
+            b,
+            c
+        )
+        .is_none());
         // Behind the origin.
-        assert!(intersect_triangle(&Ray::new(Vec3::new(0.2, 0.2, -1.0), down), f32::INFINITY, a, b, c).is_none());
+        assert!(intersect_triangle(
+            &Ray::new(Vec3::new(0.2, 0.2, -1.0), down),
+            f32::INFINITY,
+            a,
+            b,
+            c
+        )
+        .is_none());
         // Beyond t_max.
-        assert!(intersect_triangle(&Ray::new(Vec3::new(0.2, 0.2, 1.0), down), 0.5, a, b, c).is_none());
+        assert!(
+            intersect_triangle(&Ray::new(Vec3::new(0.2, 0.2, 1.0), down), 0.5, a, b, c).is_none()
+        );
         // Parallel to the plane.
         let along = Vec3::new(1.0, 0.0, 0.0);
-        assert!(intersect_triangle(&Ray::new(Vec3::new(-1.0, 0.2, 0.0), along), f32::INFINITY, a, b, c).is_none());
+        assert!(intersect_triangle(
+            &Ray::new(Vec3::new(-1.0, 0.2, 0.0), along),
+            f32::INFINITY,
+            a,
+            b,
+            c
+        )
+        .is_none());
         // Degenerate triangle.
-        assert!(intersect_triangle(&Ray::new(Vec3::new(0.2, 0.0, 1.0), down), f32::INFINITY, a, b, a + b).is_none());
+        assert!(intersect_triangle(
+            &Ray::new(Vec3::new(0.2, 0.0, 1.0), down),
+            f32::INFINITY,
+            a,
+            b,
+            a + b
+        )
+        .is_none());
     }
 
     /// Rays aimed exactly at points of an edge shared by two triangles never
@@ -195,12 +273,21 @@ mod tests {
             for _ in 0..20_000 {
                 let s = rng.uniform();
                 let target = a + s * (c - a);
-                let o = (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0) * 3.0 * scale
-                    + Vec3::new(0.0, 0.0, 4.0 * scale * if rng.uniform() < 0.5 { 1.0 } else { -1.0 });
+                let o = (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0)
+                    * 3.0
+                    * scale
+                    + Vec3::new(
+                        0.0,
+                        0.0,
+                        4.0 * scale * if rng.uniform() < 0.5 { 1.0 } else { -1.0 },
+                    );
                 let ray = Ray::new(o, target - o);
                 let h1 = intersect_triangle(&ray, f32::INFINITY, a, b, c);
                 let h2 = intersect_triangle(&ray, f32::INFINITY, a, c, d);
-                assert!(h1.is_some() || h2.is_some(), "ray {ray:?} slipped through the edge at scale {scale}");
+                assert!(
+                    h1.is_some() || h2.is_some(),
+                    "ray {ray:?} slipped through the edge at scale {scale}"
+                );
             }
         }
     }
@@ -245,7 +332,9 @@ mod tests {
             }
             let hits = faces
                 .iter()
-                .filter(|f| intersect_triangle(&ray, f32::INFINITY, v[f[0]], v[f[1]], v[f[2]]).is_some())
+                .filter(|f| {
+                    intersect_triangle(&ray, f32::INFINITY, v[f[0]], v[f[1]], v[f[2]]).is_some()
+                })
                 .count();
             assert!(hits >= 1, "ray {ray:?} escaped the closed mesh");
         }

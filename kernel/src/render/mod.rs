@@ -107,14 +107,18 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
     let scene = Scene::new(blob)?;
     let run = || {
         let start = Instant::now();
-        let (image, stats) = render_tiles(&scene, opts, raycasting::Raycaster::new(&scene, opts.seed));
+        let (image, stats) =
+            render_tiles(&scene, opts, raycasting::Raycaster::new(&scene, opts.seed));
         (image, stats, start.elapsed(), rayon::current_num_threads())
     };
     let (image, stats, elapsed, threads) = match opts.threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
-            .map_err(|e| RenderError::Threads { threads: n, why: e.to_string() })?
+            .map_err(|e| RenderError::Threads {
+                threads: n,
+                why: e.to_string(),
+            })?
             .install(run),
         None => run(),
     };
@@ -124,7 +128,15 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
             stats.nonfinite_samples
         ));
     }
-    Ok(RenderOutput { image, stats, elapsed, threads, renderer, intersector: scene.accel.name(), warnings })
+    Ok(RenderOutput {
+        image,
+        stats,
+        elapsed,
+        threads,
+        renderer,
+        intersector: scene.accel.name(),
+        warnings,
+    })
 }
 
 /// A renderer as the tile driver sees it: radiance for one pixel.
@@ -138,19 +150,26 @@ pub trait PixelRenderer: Sync {
 const TILE: u32 = 16;
 
 /// Renders every pixel in tiles over the current rayon pool.
-pub fn render_tiles<R: PixelRenderer>(scene: &Scene, opts: &RenderOptions, renderer: R) -> (Image, RenderStats) {
+pub fn render_tiles<R: PixelRenderer>(
+    scene: &Scene,
+    opts: &RenderOptions,
+    renderer: R,
+) -> (Image, RenderStats) {
     let (w, h) = (scene.camera.width(), scene.camera.height());
-    let tiles: Vec<(u32, u32)> =
-        (0..h.div_ceil(TILE)).flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE))).collect();
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
+        .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
+        .collect();
     let bar = if opts.progress {
         indicatif::ProgressBar::new(tiles.len() as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}% tiles, eta {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {percent}% tiles, eta {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
     );
     let done: Vec<(Vec<Vec3>, RenderStats)> = tiles
         .par_iter()
@@ -190,7 +209,9 @@ pub fn render_tiles<R: PixelRenderer>(scene: &Scene, opts: &RenderOptions, rende
 mod tests {
     use super::*;
     use crate::testutil::{quad_with_point_light, SceneBuilder};
-    use formats::{AlignedBuf, BsdfNode, ColorSource, ColorSpace, Filter, Light, Material, Texel, TextureDesc};
+    use formats::{
+        AlignedBuf, BsdfNode, ColorSource, ColorSpace, Filter, Light, Material, Texel, TextureDesc,
+    };
     use std::f32::consts::PI;
 
     fn render_bytes(bytes: &[u8], opts: &RenderOptions) -> Result<RenderOutput, RenderError> {
@@ -200,7 +221,11 @@ mod tests {
     }
 
     fn assert_finite(im: &Image) {
-        assert!(im.pixels.iter().flatten().all(|v| v.is_finite() && *v >= 0.0));
+        assert!(im
+            .pixels
+            .iter()
+            .flatten()
+            .all(|v| v.is_finite() && *v >= 0.0));
     }
 
     /// One quad with a point light at the eye: every pixel that sees the quad
@@ -216,7 +241,10 @@ mod tests {
         let intensity = 100.0 / (4.0 * PI);
         let centre = im.get(16, 16);
         let want = 0.5 / PI * intensity / 25.0;
-        assert!((centre[0] - want).abs() < 1e-6 * want.max(1.0), "{centre:?} vs {want}");
+        assert!(
+            (centre[0] - want).abs() < 1e-6 * want.max(1.0),
+            "{centre:?} vs {want}"
+        );
         assert_eq!(centre[0], centre[1]);
         // Every other pixel, from its own camera ray.
         let cam = crate::camera::PinholeCamera::new(&b.camera);
@@ -231,7 +259,10 @@ mod tests {
                     let d2 = (Vec3::new(0.0, 0.0, 5.0) - p).length_squared();
                     let cos = 5.0 / d2.sqrt();
                     let want = 0.5 / PI * intensity * cos / d2;
-                    assert!((v - want).abs() < 1e-5 * want, "pixel ({x},{y}): {v} vs {want}");
+                    assert!(
+                        (v - want).abs() < 1e-5 * want,
+                        "pixel ({x},{y}): {v} vs {want}"
+                    );
                     lit += 1;
                 } else if p.x.abs() > 2.01 || p.y.abs() > 2.01 {
                     assert_eq!(v, 0.0, "pixel ({x},{y}) sees nothing");
@@ -262,25 +293,38 @@ mod tests {
             first_texel: 0,
         });
         for v in [0.9, 0.1, 0.1, 0.9] {
-            b.texels.push(Texel { rgba: [v, v, v, 1.0] });
+            b.texels.push(Texel {
+                rgba: [v, v, v, 1.0],
+            });
         }
         let m = b.material(Material {
             name: "mix".into(),
             nodes: vec![
-                BsdfNode::Diffuse { albedo: ColorSource::Texture { texture: 0 } },
+                BsdfNode::Diffuse {
+                    albedo: ColorSource::Texture { texture: 0 },
+                },
                 BsdfNode::Phong {
                     albedo: ColorSource::Const([0.3; 3]),
                     sharpness: formats::ScalarSource::Const(20.0),
                 },
                 BsdfNode::Sum(vec![0, 1]),
-                BsdfNode::BumpMap { texture: 0, scale: 0.01, channel: 0, inner: 2 },
+                BsdfNode::BumpMap {
+                    texture: 0,
+                    scale: 0.01,
+                    channel: 0,
+                    inner: 2,
+                },
             ],
             root: 3,
         });
         b.quad_z(0.0, 3.0, m);
         b.quad_z(0.5, 0.4, 0);
         b.area_light_quad_facing_down(3.0, 0.5, 4.0);
-        b.light(Light::Point { position: [1.0, 1.0, 2.0], power: [30.0; 3], attenuation: [0.0, 0.0, 1.0] });
+        b.light(Light::Point {
+            position: [1.0, 1.0, 2.0],
+            power: [30.0; 3],
+            attenuation: [0.0, 0.0, 1.0],
+        });
         b.light(Light::Spot {
             position: [-1.0, 0.0, 3.0],
             direction: [0.0, 0.0, -1.0],
@@ -290,7 +334,10 @@ mod tests {
             attenuation: [1.0, 0.0, 0.5],
         });
         let towards = Vec3::new(0.3, 0.0, -1.0).normalize().to_array();
-        b.light(Light::Directional { direction: towards, irradiance: [0.2; 3] });
+        b.light(Light::Directional {
+            direction: towards,
+            irradiance: [0.2; 3],
+        });
         b.camera.width = 40;
         b.camera.height = 30;
         b
@@ -302,8 +349,16 @@ mod tests {
         let linear = b.finish();
         b.bvh = true;
         let bvh = b.finish();
-        let one = RenderOptions { seed: 3, threads: Some(1), ..Default::default() };
-        let two = RenderOptions { seed: 3, threads: Some(2), ..Default::default() };
+        let one = RenderOptions {
+            seed: 3,
+            threads: Some(1),
+            ..Default::default()
+        };
+        let two = RenderOptions {
+            seed: 3,
+            threads: Some(2),
+            ..Default::default()
+        };
         let a = render_bytes(&linear, &one).unwrap();
         assert_finite(&a.image);
         assert_eq!(a.intersector, "linear");
@@ -314,7 +369,14 @@ mod tests {
         assert_eq!(d.intersector, "bvh");
         assert_eq!(a.image, d.image, "bvh and linear disagree");
         // Another seed changes the area light samples only.
-        let e = render_bytes(&linear, &RenderOptions { seed: 4, ..Default::default() }).unwrap();
+        let e = render_bytes(
+            &linear,
+            &RenderOptions {
+                seed: 4,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         assert_ne!(a.image, e.image);
         assert!(lit_count(&a.image) > 0);
     }
@@ -330,26 +392,50 @@ mod tests {
         }
         let out = render_bytes(&b.finish(), &RenderOptions::default()).unwrap();
         assert_eq!(out.image.get(16, 16), [2.5; 3]);
-        assert_eq!(out.stats.shadow_rays, 0, "a null material needs no shadow rays");
+        assert_eq!(
+            out.stats.shadow_rays, 0,
+            "a null material needs no shadow rays"
+        );
     }
 
     #[test]
     fn unimplemented_renderers_are_a_clear_error() {
         for (r, name) in [
-            (formats::Renderer::Pathtracing { samples_per_pixel: 4, direct_only: false }, "pathtracing"),
-            (formats::Renderer::RecursiveRaytracing { max_depth: 2, samples_per_pixel: 1 }, "recursiveRaytracing"),
+            (
+                formats::Renderer::Pathtracing {
+                    samples_per_pixel: 4,
+                    direct_only: false,
+                },
+                "pathtracing",
+            ),
+            (
+                formats::Renderer::RecursiveRaytracing {
+                    max_depth: 2,
+                    samples_per_pixel: 1,
+                },
+                "recursiveRaytracing",
+            ),
         ] {
             let mut b = quad_with_point_light();
             b.renderer = r;
             let e = render_bytes(&b.finish(), &RenderOptions::default()).unwrap_err();
-            assert_eq!(e.to_string(), format!("renderer `{name}` is not implemented in this kernel yet"));
+            assert_eq!(
+                e.to_string(),
+                format!("renderer `{name}` is not implemented in this kernel yet")
+            );
         }
     }
 
     #[test]
     fn spp_override_is_reported_for_raycasting() {
-        let out =
-            render_bytes(&quad_with_point_light().finish(), &RenderOptions { spp: Some(8), ..Default::default() }).unwrap();
+        let out = render_bytes(
+            &quad_with_point_light().finish(),
+            &RenderOptions {
+                spp: Some(8),
+                ..Default::default()
+            },
+        )
+        .unwrap();
         assert_eq!(out.warnings.len(), 1);
         assert!(out.warnings[0].contains("--spp"));
     }
@@ -357,7 +443,11 @@ mod tests {
     #[test]
     fn empty_scene_renders_black() {
         let mut b = SceneBuilder::new();
-        b.light(Light::Point { position: [0.0; 3], power: [1.0; 3], attenuation: [0.0, 0.0, 1.0] });
+        b.light(Light::Point {
+            position: [0.0; 3],
+            power: [1.0; 3],
+            attenuation: [0.0, 0.0, 1.0],
+        });
         let out = render_bytes(&b.finish(), &RenderOptions::default()).unwrap();
         assert!(out.image.pixels.iter().all(|p| *p == [0.0; 3]));
     }

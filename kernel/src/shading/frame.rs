@@ -58,7 +58,11 @@ fn refit(n: Vec3, dpdu: Vec3, dpdv: Vec3) -> Frame {
     let (t, b) = coordinate_system(n);
     let u = normalize_or(gram_schmidt(dpdu, n), t);
     let v = normalize_or(gram_schmidt(gram_schmidt(dpdv, n), u), b);
-    Frame { n, dpdu: u * dpdu.length(), dpdv: v * dpdv.length() }
+    Frame {
+        n,
+        dpdu: u * dpdu.length(),
+        dpdv: v * dpdv.length(),
+    }
 }
 
 /// A tangent-space normal map: the texel's rgb encodes `(n + 1) / 2` in the
@@ -112,12 +116,21 @@ mod tests {
     }
 
     fn flat() -> Frame {
-        Frame { n: Vec3::Z, dpdu: Vec3::X, dpdv: Vec3::Y }
+        Frame {
+            n: Vec3::Z,
+            dpdu: Vec3::X,
+            dpdv: Vec3::Y,
+        }
     }
 
     #[test]
     fn coordinate_system_is_orthonormal() {
-        for v in [Vec3::Z, -Vec3::Z, Vec3::X, Vec3::new(1.0, 2.0, -3.0).normalize()] {
+        for v in [
+            Vec3::Z,
+            -Vec3::Z,
+            Vec3::X,
+            Vec3::new(1.0, 2.0, -3.0).normalize(),
+        ] {
             let (a, b) = coordinate_system(v);
             assert!((a.length() - 1.0).abs() < 1e-6 && (b.length() - 1.0).abs() < 1e-6);
             assert!(a.dot(b).abs() < 1e-6 && a.dot(v).abs() < 1e-6 && b.dot(v).abs() < 1e-6);
@@ -127,7 +140,9 @@ mod tests {
     #[test]
     fn flat_normal_map_keeps_the_normal() {
         let d = desc(1, 1);
-        let t = [Texel { rgba: [0.5, 0.5, 1.0, 1.0] }];
+        let t = [Texel {
+            rgba: [0.5, 0.5, 1.0, 1.0],
+        }];
         let f = normal_map(flat(), &Texture::new(&d, &t), Vec2::splat(0.5), Vec3::Z);
         assert!((f.n - Vec3::Z).length() < 1e-6);
     }
@@ -137,9 +152,15 @@ mod tests {
         let d = desc(1, 1);
         // Tangent-space normal (1, 0, 1)/sqrt 2 encoded as (n + 1)/2.
         let s = std::f32::consts::FRAC_1_SQRT_2;
-        let t = [Texel { rgba: [(s + 1.0) / 2.0, 0.5, (s + 1.0) / 2.0, 1.0] }];
+        let t = [Texel {
+            rgba: [(s + 1.0) / 2.0, 0.5, (s + 1.0) / 2.0, 1.0],
+        }];
         // dp/du along +y, dp/dv along -x: the map's +x is world +y.
-        let frame = Frame { n: Vec3::Z, dpdu: Vec3::Y * 2.0, dpdv: -Vec3::X };
+        let frame = Frame {
+            n: Vec3::Z,
+            dpdu: Vec3::Y * 2.0,
+            dpdv: -Vec3::X,
+        };
         let f = normal_map(frame, &Texture::new(&d, &t), Vec2::splat(0.5), Vec3::Z);
         assert!((f.n - Vec3::new(0.0, s, s)).length() < 1e-5, "{:?}", f.n);
         assert!(f.dpdu.dot(f.n).abs() < 1e-5 && (f.dpdu.length() - 2.0).abs() < 1e-5);
@@ -150,13 +171,31 @@ mod tests {
         // Height rises by 0.1 per texel in u on a 4-texel-wide map: slope
         // dh/du = 0.1 / (1/4) = 0.4 with dp/du = x, so n ~ (-0.4, 0, 1).
         let d = desc(4, 1);
-        let t: Vec<Texel> = (0..4).map(|i| Texel { rgba: [0.1 * i as f32, 0.0, 0.0, 0.0] }).collect();
-        let f = bump_map(flat(), &Texture::new(&d, &t), 1.0, 0, Vec2::new(0.3, 0.5), Vec3::Z);
+        let t: Vec<Texel> = (0..4)
+            .map(|i| Texel {
+                rgba: [0.1 * i as f32, 0.0, 0.0, 0.0],
+            })
+            .collect();
+        let f = bump_map(
+            flat(),
+            &Texture::new(&d, &t),
+            1.0,
+            0,
+            Vec2::new(0.3, 0.5),
+            Vec3::Z,
+        );
         let want = Vec3::new(-0.4, 0.0, 1.0).normalize();
         assert!((f.n - want).length() < 1e-5, "{:?}", f.n);
         // A constant height changes nothing.
         let t1: Vec<Texel> = (0..4).map(|_| Texel { rgba: [0.7; 4] }).collect();
-        let f1 = bump_map(flat(), &Texture::new(&d, &t1), 3.0, 1, Vec2::new(0.3, 0.5), Vec3::Z);
+        let f1 = bump_map(
+            flat(),
+            &Texture::new(&d, &t1),
+            3.0,
+            1,
+            Vec2::new(0.3, 0.5),
+            Vec3::Z,
+        );
         assert!((f1.n - Vec3::Z).length() < 1e-6);
     }
 }

@@ -45,7 +45,9 @@ impl<'a> Texture<'a> {
         let (w, h) = (self.desc.width, self.desc.height);
         let (i, j) = (self.wrap(i, w), self.wrap(j, h));
         let idx = (j as u64 * w as u64 + i as u64) as usize;
-        self.texels.get(idx).map_or(Vec4::ZERO, |t| Vec4::from_array(t.rgba))
+        self.texels
+            .get(idx)
+            .map_or(Vec4::ZERO, |t| Vec4::from_array(t.rgba))
     }
 
     /// The filtered RGBA value at `uv`. Non-finite uv reads texel (0, 0).
@@ -61,7 +63,9 @@ impl<'a> Texture<'a> {
                 let (x0, y0) = (x.floor(), y.floor());
                 let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
                 let (i, j) = (x0 as i64, y0 as i64);
-                let bottom = self.texel(i, j).lerp(self.texel(i.saturating_add(1), j), fx);
+                let bottom = self
+                    .texel(i, j)
+                    .lerp(self.texel(i.saturating_add(1), j), fx);
                 let top = self
                     .texel(i, j.saturating_add(1))
                     .lerp(self.texel(i.saturating_add(1), j.saturating_add(1)), fx);
@@ -92,7 +96,9 @@ mod tests {
         for j in 0..2 {
             for i in 0..2 {
                 let v = (10 * j + i + 1) as f32;
-                texels.push(Texel { rgba: [v, 2.0 * v, 0.0, 1.0] });
+                texels.push(Texel {
+                    rgba: [v, 2.0 * v, 0.0, 1.0],
+                });
             }
         }
         (desc, texels)
@@ -155,7 +161,10 @@ mod tests {
         // Top edge v = 1 with clamp: the top row.
         assert!(close(red(Filter::Bilinear, false, 0.75, 1.0), 12.0));
         // Repeat is periodic.
-        assert!(close(red(Filter::Bilinear, true, 0.4 + 3.0, 0.1 - 2.0), red(Filter::Bilinear, true, 0.4, 0.1)));
+        assert!(close(
+            red(Filter::Bilinear, true, 0.4 + 3.0, 0.1 - 2.0),
+            red(Filter::Bilinear, true, 0.4, 0.1)
+        ));
     }
 
     #[test]
@@ -163,7 +172,11 @@ mod tests {
         let (d, t) = tex(Filter::Bilinear, true);
         let tx = Texture::new(&d, &t);
         assert!(close(tx.lookup(Vec2::new(0.75, 0.75)).y, 24.0));
-        for uv in [Vec2::new(f32::NAN, 0.5), Vec2::new(f32::INFINITY, -1e30), Vec2::new(1e30, 1e30)] {
+        for uv in [
+            Vec2::new(f32::NAN, 0.5),
+            Vec2::new(f32::INFINITY, -1e30),
+            Vec2::new(1e30, 1e30),
+        ] {
             assert!(tx.lookup(uv).is_finite());
         }
         // A descriptor outside the texel data reads black instead of panicking.
