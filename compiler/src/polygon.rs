@@ -37,19 +37,18 @@ pub enum PolygonError {
     SelfIntersecting,
 }
 
+/// The reason alone, to follow e.g. "cannot triangulate this polygon: ".
 impl fmt::Display for PolygonError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             PolygonError::TooFewVertices(n) => {
-                write!(f, "a polygon needs at least 3 vertices, this one has {n}")
+                write!(f, "it has {n} vertices, at least 3 are needed")
             }
-            PolygonError::NonFinite => f.write_str("a polygon vertex is not finite"),
-            PolygonError::ZeroArea => f.write_str(
-                "the polygon has zero area (its vertices are all collinear or coincident)",
-            ),
-            PolygonError::SelfIntersecting => f.write_str(
-                "the polygon cannot be triangulated: it is self-intersecting or not planar",
-            ),
+            PolygonError::NonFinite => f.write_str("a vertex is not finite"),
+            PolygonError::ZeroArea => {
+                f.write_str("it has zero area (its vertices are all collinear or coincident)")
+            }
+            PolygonError::SelfIntersecting => f.write_str("it is self-intersecting"),
         }
     }
 }
@@ -68,6 +67,29 @@ pub fn newell_normal(points: &[DVec3], origin: DVec3) -> DVec3 {
         sum += a.cross(b);
     }
     sum
+}
+
+/// How far the polygon is from planar: the largest distance of a vertex
+/// from its best-fit plane (through the centroid, normal to Newell's
+/// normal), divided by the polygon's largest extent. 0 for a planar polygon;
+/// `None` when it has no plane (fewer than 3 vertices, zero area, not
+/// finite). The caller may warn above a threshold such as 1e-3.
+pub fn non_planarity(points: &[DVec3]) -> Option<f64> {
+    if points.len() < 3 || points.iter().any(|p| !p.is_finite()) {
+        return None;
+    }
+    let centroid = points.iter().copied().sum::<DVec3>() / points.len() as f64;
+    let w = newell_normal(points, centroid).try_normalize()?;
+    let extent = points
+        .iter()
+        .map(|p| (*p - centroid).length())
+        .fold(0.0_f64, f64::max);
+    let off = points
+        .iter()
+        .map(|p| (*p - centroid).dot(w).abs())
+        .fold(0.0_f64, f64::max);
+    let r = off / (2.0 * extent);
+    r.is_finite().then_some(r)
 }
 
 /// Triangulates a planar polygon given as a CCW loop of `points`.
@@ -99,13 +121,22 @@ pub fn triangulate(points: &[DVec3]) -> Result<Vec<[usize; 3]>, PolygonError> {
         return Err(PolygonError::ZeroArea);
     }
 
+    // The absolute error of a projected coordinate: a few ulps of the input's
+    // magnitude (centring does not remove the input's own rounding).
+    let magnitude = points
+        .iter()
+        .map(|p| p.abs().max_element())
+        .fold(0.0_f64, f64::max);
+    let coord_err = 8.0 * f64::EPSILON * (magnitude + scale);
+
     let normal = newell_normal(points, centroid);
     let len = normal.length();
     if !len.is_finite() {
         return Err(PolygonError::NonFinite);
     }
-    // |normal| is twice the area; its rounding error grows like n eps scale^2.
-    if len <= 64.0 * n as f64 * f64::EPSILON * scale * scale {
+    // |normal| is twice the area; its error grows like n * scale * coord_err.
+    let area_err = 8.0 * n as f64 * scale * coord_err;
+    if len <= area_err {
         return Err(PolygonError::ZeroArea);
     }
     let w = normal / len;
@@ -121,7 +152,7 @@ pub fn triangulate(points: &[DVec3]) -> Result<Vec<[usize; 3]>, PolygonError> {
         })
         .collect();
 
-    let tris = ear_clip(&flat, scale)?;
+    let tris = ear_clip(&flat, coord_err)?;
 
     // The triangles of a simple polygon add up to its area; overlapping
     // triangles (a self-intersecting loop) add up to more.
@@ -130,9 +161,18 @@ pub fn triangulate(points: &[DVec3]) -> Result<Vec<[usize; 3]>, PolygonError> {
         .iter()
         .map(|t| 0.5 * orient(flat[t[0]], flat[t[1]], flat[t[2]]))
         .sum();
-    let tolerance = 1e-9 * polygon_area.abs().max(triangle_area)
-        + 64.0 * n as f64 * f64::EPSILON * scale * scale;
+    let tolerance = 1e-9 * polygon_area.abs().max(triangle_area) + area_err;
     if polygon_area <= 0.0 || (triangle_area - polygon_area).abs() > tolerance {
+        return Err(PolygonError::SelfIntersecting);
+    }
+    // The promise to the caller, in 3D: every triangle faces the Newell
+    // normal's way. The projection keeps the normal component of each cross
+    // product, so this only guards against rounding.
+    let faces_front = |t: &[usize; 3]| {
+        let [a, b, c] = t.map(|i| points[i]);
+        (b - a).cross(c - a).dot(w) > 0.0
+    };
+    if !tris.iter().all(faces_front) {
         return Err(PolygonError::SelfIntersecting);
     }
     Ok(tris)
@@ -154,9 +194,9 @@ fn in_closed_triangle(p: DVec2, a: DVec2, b: DVec2, c: DVec2) -> bool {
     orient(a, b, p) >= 0.0 && orient(b, c, p) >= 0.0 && orient(c, a, p) >= 0.0
 }
 
-/// Ear clipping of a CCW loop in 2D; `scale` is the largest coordinate size,
-/// used for the collinearity tolerance.
-fn ear_clip(p: &[DVec2], scale: f64) -> Result<Vec<[usize; 3]>, PolygonError> {
+/// Ear clipping of a CCW loop in 2D; `coord_err` bounds the error of a
+/// coordinate, for the collinearity tolerance.
+fn ear_clip(p: &[DVec2], coord_err: f64) -> Result<Vec<[usize; 3]>, PolygonError> {
     let n = p.len();
 
     // The loop as a doubly linked list, without consecutive duplicates.
@@ -182,7 +222,7 @@ fn ear_clip(p: &[DVec2], scale: f64) -> Result<Vec<[usize; 3]>, PolygonError> {
     // 0 straight, < 0 reflex.
     let turn = |a: DVec2, b: DVec2, c: DVec2| -> i8 {
         let o = orient(a, b, c);
-        let tol = 8.0 * f64::EPSILON * scale * ((b - a).length() + (c - a).length());
+        let tol = 4.0 * coord_err * ((b - a).length() + (c - a).length());
         if o > tol {
             1
         } else if o < -tol {
@@ -440,6 +480,60 @@ mod tests {
     }
 
     #[test]
+    fn comb_and_spiral() {
+        // A comb: a base 1 high and `teeth` teeth 1 wide and 3 high, 1 apart.
+        let teeth = 12;
+        let mut flat = vec![(0.0, 0.0), (2.0 * teeth as f64 - 1.0, 0.0)];
+        for k in (0..teeth).rev() {
+            let x = 2.0 * k as f64;
+            flat.extend([(x + 1.0, 4.0), (x, 4.0)]);
+            if k > 0 {
+                flat.extend([(x, 1.0), (x - 1.0, 1.0)]);
+            }
+        }
+        // Down the first tooth's left edge back to the start.
+        let p = xy(&flat);
+        let tris = triangulate(&p).unwrap();
+        assert_eq!(tris.len(), p.len() - 2);
+        let exact = (2.0 * teeth as f64 - 1.0) + 3.0 * teeth as f64;
+        assert!((check(&p, &tris) - exact).abs() < 1e-9);
+
+        // A spiral strip two turns long: deeply concave. Outer arm out,
+        // inner arm back; consecutive turns are 2 pi apart, the strip 3 wide.
+        let steps = 200;
+        let theta = |k: usize| 4.0 * std::f64::consts::PI * k as f64 / steps as f64;
+        let arm = |r0: f64, k: usize| DVec2::from_angle(theta(k)) * (r0 + theta(k));
+        let flat: Vec<DVec2> = (0..=steps)
+            .map(|k| arm(4.0, k))
+            .chain((0..=steps).rev().map(|k| arm(1.0, k)))
+            .collect();
+        let exact = shoelace(&flat);
+        let p: Vec<DVec3> = flat.iter().map(|q| DVec3::new(q.x, q.y, 0.0)).collect();
+        let tris = triangulate(&p).unwrap();
+        assert_eq!(tris.len(), p.len() - 2);
+        assert!((check(&p, &tris) - exact).abs() < 1e-9 * exact);
+    }
+
+    #[test]
+    fn planarity() {
+        let square = xy(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]);
+        assert_eq!(non_planarity(&square), Some(0.0));
+        let mut bent = square.clone();
+        bent[2].z = 0.1;
+        let r = non_planarity(&bent).unwrap();
+        assert!(r > 0.01 && r < 0.1, "{r}");
+        assert_eq!(non_planarity(&square[..2]), None);
+        assert_eq!(
+            non_planarity(&xy(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)])),
+            None
+        );
+        // A bent quad still triangulates, facing the Newell normal.
+        let tris = triangulate(&bent).unwrap();
+        assert_eq!(tris.len(), 2);
+        check(&bent, &tris);
+    }
+
+    #[test]
     fn large_convex_polygon() {
         let n = 2000;
         let p: Vec<DVec3> = (0..n)
@@ -490,6 +584,24 @@ mod tests {
             prop_assert_eq!(tris.len(), p.len() - 2);
             let area = check(&p, &tris);
             prop_assert!((area - area2d).abs() <= 1e-9 * area2d, "area {} vs {}", area, area2d);
+
+            // The same polygon with a straight vertex in the middle of every
+            // other edge: same area, no zero-area triangle.
+            let mut with_mid = Vec::new();
+            for (k, q) in p.iter().enumerate() {
+                with_mid.push(*q);
+                if k % 2 == 0 {
+                    with_mid.push(q.lerp(p[(k + 1) % p.len()], 0.5));
+                }
+            }
+            let tris = triangulate(&with_mid).unwrap();
+            prop_assert!(tris.len() <= with_mid.len() - 2);
+            let area = check(&with_mid, &tris);
+            prop_assert!((area - area2d).abs() <= 1e-9 * area2d, "area {} vs {}", area, area2d);
+            for &t in &tris {
+                let tn = tri_normal(&with_mid, t).length();
+                prop_assert!(tn > 1e-12 * size * size, "sliver {:?}: {}", t, tn);
+            }
         }
     }
 }

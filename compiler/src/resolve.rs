@@ -664,9 +664,9 @@ impl<'e> Resolver<'e, '_> {
     fn lower_node(&mut self, el: &'e Element) -> Option<Handle<Node>> {
         let is_mesh = el.name == "triangleMesh";
         let a = if is_mesh {
-            self.attrs(el, &["id", "filename"])
+            self.attrs(el, &["id", "ref", "filename"])
         } else {
-            self.attrs(el, &["id"])
+            self.attrs(el, &["id", "ref"])
         };
         let obj = if is_mesh {
             a.get("filename").map(|f| ObjRef {
@@ -981,7 +981,7 @@ impl<'e> Resolver<'e, '_> {
     }
 
     fn lower_material(&mut self, el: &'e Element) -> Option<Handle<MaterialIr>> {
-        self.attrs(el, &["id"]);
+        self.attrs(el, &["id", "ref"]);
         let items = self.bsdf_items(el, &[])?;
         Some(self.ir.materials.push(MaterialIr {
             id: el.attr("id").map(|a| a.value.clone()),
@@ -1056,7 +1056,7 @@ impl<'e> Resolver<'e, '_> {
     }
 
     fn lower_diffuse(&mut self, el: &'e Element) -> Option<Handle<DiffuseIr>> {
-        self.attrs(el, &["id"]);
+        self.attrs(el, &["id", "ref"]);
         let mut albedo = None;
         for child in &el.children {
             match child.name.as_str() {
@@ -1076,7 +1076,7 @@ impl<'e> Resolver<'e, '_> {
     }
 
     fn lower_phong(&mut self, el: &'e Element) -> Option<Handle<PhongIr>> {
-        self.attrs(el, &["id"]);
+        self.attrs(el, &["id", "ref"]);
         let mut albedo = None;
         let mut sharpness = None;
         for child in &el.children {

@@ -177,6 +177,10 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
     let _ = writeln!(s, "  renderer     {renderer}");
     let intersector = match m.intersector {
         Intersector::Linear => "linear".to_string(),
+        Intersector::Bvh if blob.bvh_nodes.is_empty() => {
+            "bvh requested, but the blob has no BVH nodes: the kernel tests triangles linearly"
+                .to_string()
+        }
         Intersector::Bvh => format!("bvh ({} nodes)", blob.bvh_nodes.len()),
     };
     let _ = writeln!(s, "  intersector  {intersector}");

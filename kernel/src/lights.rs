@@ -148,7 +148,7 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
             let (wi, d) = toward(sp.p, q)?;
             // Front faces emit only.
             let cos_light = n_light.dot(-wi);
-            if cos_light <= 0.0 || !(pdf_area > 0.0) {
+            if cos_light <= 0.0 || !pdf_area.is_finite() || pdf_area <= 0.0 {
                 return None;
             }
             let incident = attenuated(Vec3::from_array(radiance) * (cos_light / pdf_area), att, d)?;

@@ -479,3 +479,126 @@ mod tests {
         assert!((p0.f(wo, -wo + 2.0 * Vec3::Z).x - 1.0 / PI).abs() < 1e-6);
     }
 }
+
+#[cfg(test)]
+mod surface_tests {
+    use super::*;
+    use crate::geometry::{Accel, Intersector};
+    use crate::lights::{direct, DirectStats};
+    use crate::sampling::Rng;
+    use crate::testutil::SceneBuilder;
+    use formats::{AlignedBuf, Light};
+
+    fn hit<'a>(blob: &'a Blob<'a>, o: Vec3, d: Vec3) -> SurfacePoint {
+        let ray = Ray::new(o, d);
+        let h = Accel::new(blob).closest_hit(&ray, f32::INFINITY).unwrap();
+        SurfacePoint::new(blob, &ray, &h)
+    }
+
+    #[test]
+    fn frame_is_flipped_to_the_arrival_side() {
+        let mut b = SceneBuilder::new();
+        b.quad_z(0.0, 1.0, 0);
+        let bytes = b.finish();
+        let buf = AlignedBuf::new(&bytes);
+        let blob = Blob::parse(buf.as_bytes()).unwrap();
+        let top = hit(&blob, Vec3::new(0.2, 0.1, 1.0), Vec3::NEG_Z);
+        assert!(top.front && top.ng == Vec3::Z && top.ns == Vec3::Z);
+        let below = hit(&blob, Vec3::new(0.2, 0.1, -1.0), Vec3::Z);
+        assert!(!below.front && below.ng == Vec3::NEG_Z && below.ns == Vec3::NEG_Z);
+        assert!((below.uv - Vec2::new(0.6, 0.55)).length() < 1e-6);
+        assert!((below.frame.dpdu - Vec3::X * 2.0).length() < 1e-6);
+        let materials = Materials::new(&blob).unwrap();
+        let mut bsdf = Bsdf::default();
+        materials.bsdf(&below, &mut bsdf);
+        assert_eq!(bsdf.lobes[0].n, Vec3::NEG_Z);
+    }
+
+    /// Interpolated normals that lean over the edge of the surface never let
+    /// light from behind the geometric surface in.
+    #[test]
+    fn shading_normals_do_not_leak_light_from_behind() {
+        let mut b = SceneBuilder::new();
+        let [t0, t1] = b.quad_z(0.0, 1.0, 0);
+        let lean = Vec3::new(0.95, 0.0, 0.312).normalize().to_array();
+        for t in [t0, t1] {
+            let sh = &mut b.shading[t as usize];
+            sh.n = [lean; 3];
+            sh.flags |= SHADING_HAS_NORMALS;
+        }
+        // Below the plane, but above the leaning shading normal's horizon.
+        b.light(Light::Point {
+            position: [5.0, 0.0, -0.5],
+            power: [100.0; 3],
+            attenuation: [0.0, 0.0, 1.0],
+        });
+        let bytes = b.finish();
+        let buf = AlignedBuf::new(&bytes);
+        let blob = Blob::parse(buf.as_bytes()).unwrap();
+        let sp = hit(&blob, Vec3::new(0.0, 0.0, 1.0), Vec3::NEG_Z);
+        assert!((sp.ns - Vec3::from(lean)).length() < 1e-6);
+        let wi = (Vec3::new(5.0, 0.0, -0.5) - sp.p).normalize();
+        assert!(sp.ns.dot(wi) > 0.0 && sp.ng.dot(wi) < 0.0);
+        let materials = Materials::new(&blob).unwrap();
+        let mut bsdf = Bsdf::default();
+        materials.bsdf(&sp, &mut bsdf);
+        let accel = Accel::new(&blob);
+        let mut stats = DirectStats::default();
+        let l = direct(&blob, &accel, &sp, &bsdf, &mut Rng::new(0, 0), &mut stats);
+        assert_eq!(l, Vec3::ZERO);
+        assert_eq!(stats.shadow_rays, 0);
+    }
+
+    #[test]
+    fn flat_normal_map_and_zero_bump_change_nothing() {
+        let mut b = SceneBuilder::new();
+        b.textures.push(formats::TextureDesc {
+            name: "flat".into(),
+            width: 1,
+            height: 1,
+            filter: formats::Filter::Bilinear,
+            repeat: true,
+            color_space: formats::ColorSpace::Linear,
+            first_texel: 0,
+        });
+        b.texels.push(formats::Texel {
+            rgba: [0.5, 0.5, 1.0, 0.25],
+        });
+        let m = b.material(formats::Material {
+            name: "mapped".into(),
+            nodes: vec![
+                BsdfNode::Diffuse {
+                    albedo: ColorSource::Const([0.5; 3]),
+                },
+                BsdfNode::NormalMap {
+                    texture: 0,
+                    inner: 0,
+                },
+                BsdfNode::BumpMap {
+                    texture: 0,
+                    scale: 2.0,
+                    channel: 3,
+                    inner: 1,
+                },
+            ],
+            root: 2,
+        });
+        b.quad_z(0.0, 1.0, m);
+        let bytes = b.finish();
+        let buf = AlignedBuf::new(&bytes);
+        let blob = Blob::parse(buf.as_bytes()).unwrap();
+        let materials = Materials::new(&blob).unwrap();
+        let mut bsdf = Bsdf::default();
+        for (o, d) in [(Vec3::Z, Vec3::NEG_Z), (Vec3::NEG_Z, Vec3::Z)] {
+            let sp = hit(&blob, o + Vec3::new(0.3, -0.2, 0.0), d);
+            materials.bsdf(&sp, &mut bsdf);
+            assert_eq!(bsdf.lobes.len(), 1);
+            assert!(
+                (bsdf.lobes[0].n - sp.ng).length() < 1e-6,
+                "{:?} vs {:?}",
+                bsdf.lobes[0].n,
+                sp.ng
+            );
+        }
+    }
+}

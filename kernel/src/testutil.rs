@@ -165,18 +165,15 @@ impl SceneBuilder {
 
     /// The blob's bytes.
     pub fn finish(&self) -> Vec<u8> {
-        let mut bounds = Aabb {
-            min: [f32::INFINITY; 3],
-            max: [f32::NEG_INFINITY; 3],
-        };
-        for t in &self.triangles {
-            for v in &t.v {
-                for k in 0..3 {
-                    bounds.min[k] = bounds.min[k].min(v[k]);
-                    bounds.max[k] = bounds.max[k].max(v[k]);
-                }
-            }
+        let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        for v in self.triangles.iter().flat_map(|t| t.v) {
+            lo = lo.min(Vec3::from(v));
+            hi = hi.max(Vec3::from(v));
         }
+        let bounds = Aabb {
+            min: lo.to_array(),
+            max: hi.to_array(),
+        };
         let manifest = Manifest {
             source: "test.xml".into(),
             compiler_version: "test".into(),

@@ -99,10 +99,11 @@ pub fn decode_texture(bytes: &[u8], path: &Path, usage: Usage) -> Result<Texture
     let format = image_format(bytes, path)?;
     let decode_error = |e: ImageError| AssetError::image(path, format!("cannot be decoded: {e}"));
 
-    // The header alone, to refuse oversized images before allocating.
-    let (width, height) = ImageReader::with_format(Cursor::new(bytes), format)
-        .into_dimensions()
-        .map_err(decode_error)?;
+    // The header alone, to refuse oversized images before allocating (with
+    // no limits here: the decoders' default budget would refuse legal sizes).
+    let mut header = ImageReader::with_format(Cursor::new(bytes), format);
+    header.no_limits();
+    let (width, height) = header.into_dimensions().map_err(decode_error)?;
     if width > MAX_TEXTURE_SIZE || height > MAX_TEXTURE_SIZE {
         return Err(AssetError::TooLarge {
             path: path.to_path_buf(),
@@ -472,6 +473,42 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert_eq!(e, "image `empty.jpg`: is not a valid JPEG file");
+    }
+
+    #[test]
+    fn corrupt_files_of_every_format_never_panic() {
+        let dir = temp();
+        let mut files = Vec::new();
+        let rgb: ImageBuffer<Rgb<u8>, Vec<u8>> =
+            ImageBuffer::from_fn(5, 3, |x, y| Rgb([x as u8 * 40, y as u8 * 80, 7]));
+        let p = dir.path().join("t.jpg");
+        rgb.save(&p).unwrap();
+        files.push(p);
+        let f: ImageBuffer<Rgba<f32>, Vec<f32>> =
+            ImageBuffer::from_fn(3, 2, |x, y| Rgba([x as f32, y as f32, 0.5, 1.0]));
+        let p = dir.path().join("t.exr");
+        f.save(&p).unwrap();
+        files.push(p);
+        let h: ImageBuffer<Rgb<f32>, Vec<f32>> =
+            ImageBuffer::from_fn(3, 2, |x, y| Rgb([x as f32, y as f32, 0.5]));
+        let p = dir.path().join("t.hdr");
+        h.save(&p).unwrap();
+        files.push(p);
+        for p in files {
+            let good = std::fs::read(&p).unwrap();
+            let t = decode_texture(&good, &p, Usage::Albedo).unwrap();
+            assert_eq!(t.texels.len(), (t.width * t.height) as usize);
+            for cut in (0..good.len()).step_by(7) {
+                let _ = decode_texture(&good[..cut], &p, Usage::Albedo);
+            }
+            for i in 0..good.len() {
+                for flip in [0x01, 0x80, 0xff] {
+                    let mut bad = good.clone();
+                    bad[i] ^= flip;
+                    let _ = decode_texture(&bad, &p, Usage::Data);
+                }
+            }
+        }
     }
 
     /// A PNG header (signature, IHDR claiming `w x h` RGBA8 pixels, and an

@@ -750,9 +750,15 @@ mod tests {
     }
 
     #[test]
-    fn crlf_and_bom() {
+    fn crlf_bom_and_unicode_white_space() {
         let m = load_text("\u{feff}v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n").unwrap();
         assert_eq!(m.faces.len(), 1);
+        // tobj splits words at any Unicode white space, and so must the check.
+        let m = load_text(
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n\u{a0}f\u{2003}1 2\u{3000}3 4\nf\x0b1 2 3\n",
+        )
+        .unwrap();
+        assert_eq!(m.faces.len(), 3);
     }
 
     #[test]
@@ -833,6 +839,50 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("line 2: the file is not valid UTF-8"), "{e}");
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn random_text_never_panics(text in "[vtnfolg/ 0-9+.e\\-\n\r\t]{0,300}") {
+            let _ = load_text(&text);
+        }
+
+        #[test]
+        fn random_faces_never_panic(
+            faces in proptest::collection::vec(
+                proptest::collection::vec(
+                    (-6i64..9, proptest::option::of(-6i64..9), proptest::option::of(-6i64..9)),
+                    0..6,
+                ),
+                0..8,
+            ),
+        ) {
+            let mut text = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 1\nvn 0 0 1\n");
+            for f in &faces {
+                text.push('f');
+                for (v, t, n) in f {
+                    text.push_str(&format!(" {v}"));
+                    match (t, n) {
+                        (None, None) => {}
+                        (Some(t), None) => text.push_str(&format!("/{t}")),
+                        (None, Some(n)) => text.push_str(&format!("//{n}")),
+                        (Some(t), Some(n)) => text.push_str(&format!("/{t}/{n}")),
+                    }
+                }
+                text.push('\n');
+            }
+            if let Ok(m) = load_text(&text) {
+                for f in &m.faces {
+                    proptest::prop_assert!(f.p.iter().all(|&i| (i as usize) < m.positions.len()));
+                    if let Some(t) = f.t {
+                        proptest::prop_assert!(t.iter().all(|&i| (i as usize) < m.texcoords.len()));
+                    }
+                    if let Some(n) = f.n {
+                        proptest::prop_assert!(n.iter().all(|&i| (i as usize) < m.normals.len()));
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -61,7 +61,7 @@ impl Intersector for LinearIntersector<'_> {
         for (i, tri) in self.triangles.iter().enumerate() {
             if let Some(h) = test(&sheared, limit, tri) {
                 // Strictly closer only: an equal t keeps the lower index.
-                if best.map_or(true, |b| h.t < b.t) {
+                if best.is_none_or(|b| h.t < b.t) {
                     best = Some(Hit {
                         t: h.t,
                         b: h.b,
@@ -164,7 +164,7 @@ impl Intersector for BvhIntersector<'_> {
                 for i in first..first + node.count as usize {
                     if let Some(h) = test(&sheared, limit, &self.triangles[i]) {
                         let better =
-                            best.map_or(true, |b| h.t < b.t || (h.t == b.t && (i as u32) < b.tri));
+                            best.is_none_or(|b| h.t < b.t || (h.t == b.t && (i as u32) < b.tri));
                         if better {
                             best = Some(Hit {
                                 t: h.t,

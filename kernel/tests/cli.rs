@@ -1,0 +1,244 @@
+//! The `kernel` command line: exit codes, messages, outputs.
+
+use formats::*;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn kernel(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_kernel"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A quad under a point light, as a blob file in `dir`.
+fn blob(dir: &Path, renderer: Renderer) -> PathBuf {
+    let tri = |v: [[f32; 3]; 3]| Triangle { v };
+    let tris = [
+        tri([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0]]),
+        tri([[-1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]]),
+    ];
+    let shading = [TriShading {
+        n: [[0.0; 3]; 3],
+        uv: [[0.0; 2]; 3],
+        flags: 0,
+    }; 2];
+    let info = [TriInfo {
+        material: 0,
+        light: NO_LIGHT,
+    }; 2];
+    let manifest = Manifest {
+        source: "quad.xml".into(),
+        compiler_version: "test".into(),
+        camera: Camera {
+            eye: [0.0, 0.0, 3.0],
+            forward: [0.0, 0.0, -1.0],
+            right: [1.0, 0.0, 0.0],
+            up: [0.0, 1.0, 0.0],
+            fov_y_deg: 50.0,
+            width: 24,
+            height: 16,
+        },
+        renderer,
+        intersector: Intersector::Linear,
+        materials: vec![Material {
+            name: "grey".into(),
+            nodes: vec![BsdfNode::Diffuse {
+                albedo: ColorSource::Const([0.5; 3]),
+            }],
+            root: 0,
+        }],
+        textures: vec![],
+        lights: vec![Light::Point {
+            position: [0.0, 0.0, 3.0],
+            power: [50.0; 3],
+            attenuation: [0.0, 0.0, 1.0],
+        }],
+        bounds: Aabb {
+            min: [-1.0, -1.0, 0.0],
+            max: [1.0, 1.0, 0.0],
+        },
+        stats: CompileStats::default(),
+    };
+    let mut w = BlobWriter::new();
+    w.manifest(&manifest)
+        .pod(SectionKind::Triangles, &tris)
+        .pod(SectionKind::Shading, &shading)
+        .pod(SectionKind::TriInfo, &info);
+    let bytes = w.finish(FeatureSet::DIFFUSE | FeatureSet::POINT_LIGHT, [0xab; 32]);
+    let path = dir.join("quad.bin");
+    std::fs::write(&path, bytes).unwrap();
+    path
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn help_and_usage_errors() {
+    let o = kernel(&["--help"]);
+    assert_eq!(o.status.code(), Some(0));
+    let help = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "SCENE.bin",
+        "--output",
+        "--seed",
+        "--threads",
+        "--spp",
+        "info",
+        "Exit codes",
+    ] {
+        assert!(help.contains(want), "--help lacks {want}:\n{help}");
+    }
+    assert_eq!(kernel(&[]).status.code(), Some(2));
+    assert_eq!(kernel(&["scene.bin"]).status.code(), Some(2));
+    assert_eq!(kernel(&["info"]).status.code(), Some(2));
+    assert_eq!(
+        kernel(&["s.bin", "-o", "o.png", "--threads", "0"])
+            .status
+            .code(),
+        Some(2)
+    );
+    assert_eq!(
+        kernel(&["s.bin", "-o", "o.png", "--bogus"]).status.code(),
+        Some(2)
+    );
+}
+
+#[test]
+fn bad_inputs_exit_1_with_the_file_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.png");
+    let missing = dir.path().join("missing.bin");
+    let o = kernel(&[s(&missing), "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.starts_with(&format!(
+            "error: {}: cannot read the blob",
+            missing.display()
+        )),
+        "{e}"
+    );
+    let junk = dir.path().join("junk.bin");
+    std::fs::write(&junk, b"<scene></scene>\n").unwrap();
+    let o = kernel(&[s(&junk), "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("junk.bin: not a kiln blob"),
+        "{}",
+        stderr(&o)
+    );
+    let o = kernel(&["info", s(&junk)]);
+    assert_eq!(o.status.code(), Some(1));
+    // Truncated.
+    let good = std::fs::read(blob(dir.path(), Renderer::Raycasting)).unwrap();
+    let cut = dir.path().join("cut.bin");
+    std::fs::write(&cut, &good[..good.len() / 2]).unwrap();
+    let o = kernel(&[s(&cut), "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("truncated"), "{}", stderr(&o));
+    assert!(!out.exists());
+}
+
+#[test]
+fn renders_png_exr_pfm_and_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = blob(dir.path(), Renderer::Raycasting);
+    for ext in ["png", "exr", "pfm"] {
+        let out = dir.path().join(format!("o.{ext}"));
+        let o = kernel(&[s(&scene), "-o", s(&out)]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert!(out.is_file());
+        let e = stderr(&o);
+        assert!(e.contains("24x16") && e.contains("Mrays/s"), "{e}");
+    }
+    let o = kernel(&[
+        s(&scene),
+        "-o",
+        s(&dir.path().join("q.png")),
+        "--quiet",
+        "--stats",
+    ]);
+    assert!(
+        stderr(&o).contains("camera rays      384"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn output_name_problems_are_usage_errors_found_before_rendering() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = blob(dir.path(), Renderer::Raycasting);
+    let o = kernel(&[s(&scene), "-o", s(&dir.path().join("o.jpg"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("unknown output format"));
+    let o = kernel(&[s(&scene), "-o", s(&dir.path().join("nope/o.png"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("output directory does not exist"));
+}
+
+#[test]
+fn same_image_whatever_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = blob(dir.path(), Renderer::Raycasting);
+    let a = dir.path().join("a.pfm");
+    let b = dir.path().join("b.pfm");
+    assert!(
+        kernel(&[s(&scene), "-o", s(&a), "--threads", "1", "--seed", "9"])
+            .status
+            .success()
+    );
+    assert!(
+        kernel(&[s(&scene), "-o", s(&b), "--threads", "2", "--seed", "9"])
+            .status
+            .success()
+    );
+    assert_eq!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+}
+
+#[test]
+fn info_summarises_the_blob() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = blob(dir.path(), Renderer::Raycasting);
+    let o = kernel(&["info", s(&scene)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "version 1",
+        "abababab",
+        "diffuse, point-light",
+        "triangles    2",
+        "renderer     raycasting",
+        "24x16",
+    ] {
+        assert!(text.contains(want), "info lacks {want}:\n{text}");
+    }
+}
+
+#[test]
+fn unimplemented_renderer_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = blob(
+        dir.path(),
+        Renderer::Pathtracing {
+            samples_per_pixel: 4,
+            direct_only: true,
+        },
+    );
+    let out = dir.path().join("o.png");
+    let o = kernel(&[s(&scene), "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("renderer `pathtracing` is not implemented in this kernel yet"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+}

@@ -1,0 +1,4 @@
+<!-- texture repeat must be `true` or `false`. -->
+<scene>
+  <texture filename="../../../scenes/assets/checker.png" repeat="yes"/>
+</scene>
