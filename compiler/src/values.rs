@@ -152,6 +152,18 @@ impl<'e> Attrs<'e> {
                     .help(format!("write `{}`", al.name))
                     .note(format!("in {path}")),
                 );
+                if let Some(canon) = el.attr(al.name) {
+                    diags.push(
+                        Diagnostic::error(format!(
+                            "both `{}` and its alias `{}` are given",
+                            al.name, al.alias
+                        ))
+                        .at(a.name_span, "alias here")
+                        .also(canon.name_span, "attribute here")
+                        .help(format!("keep only `{}`", al.name))
+                        .note(format!("in {path}")),
+                    );
+                }
                 continue;
             }
             let mut d =

@@ -5,16 +5,18 @@
 //! ignored: no material library is ever opened. All models of the file are
 //! flattened into one [`ObjMesh`], in file order.
 //!
-//! Before `tobj` sees the text, one pass over its face lines checks every
-//! index (a position, texture or normal index that is 0, points past the end,
-//! or is relative and points before the start is an error naming the line
-//! and face, where `tobj` would give a bare "out of bounds", and where its
-//! index arithmetic could overflow on crafted input) and records, per face,
-//! whether it has texture coordinates and normals. A face where only some
-//! vertices have them is an error, as for inline geometry. Points and lines
-//! are skipped. After `tobj`, every index of the result is checked again
-//! against the arrays and every value for finiteness, so an [`ObjMesh`]
-//! handed out can be indexed without checks.
+//! Before `tobj` sees the text, one pass over it checks every face index the
+//! way `tobj` will read it: an index of 0, one past the end of its array, or
+//! a relative one pointing before the start is an error naming the line and
+//! face (`tobj` would only say "out of bounds", and on crafted indices its
+//! arithmetic overflows and can panic). The same pass records which faces
+//! have texture coordinates and normals: `tobj` invents indices for a face
+//! without them when others have them, here such a face gets `None`. A face
+//! where only some vertices have them is an error, as for inline geometry.
+//! Points and lines are skipped. After `tobj`, every index of the result is
+//! checked against its array and every value for finiteness, so an
+//! [`ObjMesh`] can be indexed without checks. The file must be UTF-8 (as
+//! `tobj` requires); a byte-order mark is skipped.
 
 use std::io::Cursor;
 use std::path::Path;
