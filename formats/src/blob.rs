@@ -77,6 +77,15 @@ pub struct Blob<'a> {
     pub sections: Vec<SectionEntry>,
 }
 
+/// blake3 of the header (checksum field zeroed) and the section table.
+pub(crate) fn header_checksum(header_and_table: &[u8]) -> [u8; 32] {
+    let mut h = blake3::Hasher::new();
+    h.update(&header_and_table[..HEADER_CHECKSUM_AT]);
+    h.update(&[0u8; 32]);
+    h.update(&header_and_table[HEADER_CHECKSUM_AT + 32..]);
+    *h.finalize().as_bytes()
+}
+
 fn invalid(why: impl Into<String>) -> BlobError {
     BlobError::Invalid(why.into())
 }
@@ -130,6 +139,9 @@ impl<'a> Blob<'a> {
             .and_then(|n| n.checked_add(header_len))
             .filter(|&end| end <= bytes.len())
             .ok_or_else(|| invalid("section table runs past the end of the blob"))?;
+        if header_checksum(&bytes[..table_end]) != header.header_checksum {
+            return Err(BlobError::Checksum("header"));
+        }
         let mut sections = Vec::with_capacity(header.section_count as usize);
         let mut found: [Option<&'a [u8]>; 8] = [None; 8];
         for chunk in bytes[header_len..table_end].chunks_exact(entry_len) {
@@ -171,6 +183,26 @@ impl<'a> Blob<'a> {
             }
             *slot = Some(data);
             sections.push(e);
+        }
+        // Bytes between and after sections are zero padding.
+        let mut covered: Vec<(u64, u64)> = sections
+            .iter()
+            .map(|e| (e.offset, e.offset + e.len))
+            .collect();
+        covered.sort_unstable();
+        let mut at = table_end as u64;
+        for (start, end) in covered
+            .iter()
+            .copied()
+            .chain(std::iter::once((bytes.len() as u64, bytes.len() as u64)))
+        {
+            if start < at {
+                return Err(invalid("sections overlap"));
+            }
+            if bytes[at as usize..start as usize].iter().any(|&b| b != 0) {
+                return Err(invalid("non-zero bytes in the padding between sections"));
+            }
+            at = end;
         }
         let get = |kind: SectionKind| found[kind as usize];
         let need = |kind: SectionKind| get(kind).ok_or(BlobError::MissingSection(kind.name()));

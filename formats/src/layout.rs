@@ -14,6 +14,8 @@ pub const VERSION: u32 = 1;
 pub const ENDIAN_MARKER: u32 = 0x0102_0304;
 /// Alignment of every section's offset, in bytes.
 pub const SECTION_ALIGN: u64 = 64;
+/// Byte offset of [`Header::header_checksum`].
+pub const HEADER_CHECKSUM_AT: usize = 72;
 /// A triangle that belongs to no light.
 pub const NO_LIGHT: u32 = u32::MAX;
 
@@ -34,8 +36,15 @@ pub struct Header {
     /// Number of [`SectionEntry`] records right after the header.
     pub section_count: u32,
     pub _reserved0: u32,
-    pub _reserved: [u64; 7],
+    /// blake3 of the header (with this field zeroed) followed by the
+    /// section table, so no header or table byte can change unnoticed.
+    pub header_checksum: [u8; 32],
+    pub _reserved: [u64; 3],
 }
+
+const _: () = assert!(std::mem::offset_of!(Header, header_checksum) == HEADER_CHECKSUM_AT);
+const _: () = assert!(std::mem::size_of::<Header>() == 128);
+const _: () = assert!(std::mem::size_of::<SectionEntry>() == 64);
 
 /// One row of the section table.
 #[repr(C)]

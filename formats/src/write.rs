@@ -57,13 +57,16 @@ impl<'a> BlobWriter<'a> {
             content_hash,
             section_count: self.sections.len() as u32,
             _reserved0: 0,
-            _reserved: [0; 7],
+            header_checksum: [0; 32],
+            _reserved: [0; 3],
         };
         let mut out = Vec::with_capacity(offset as usize);
         out.extend_from_slice(bytemuck::bytes_of(&header));
         for e in &entries {
             out.extend_from_slice(bytemuck::bytes_of(e));
         }
+        let sum = crate::blob::header_checksum(&out);
+        out[HEADER_CHECKSUM_AT..HEADER_CHECKSUM_AT + 32].copy_from_slice(&sum);
         for (e, (_, bytes)) in entries.iter().zip(&self.sections) {
             out.resize(e.offset as usize, 0);
             out.extend_from_slice(bytes);
