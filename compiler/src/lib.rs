@@ -261,8 +261,12 @@ fn compile_source(
     hasher.update(VERSION.as_bytes());
     hasher.update(&(raw.len() as u64).to_le_bytes());
     hasher.update(raw);
+    // Paths relative to the scene's folder, so the hash does not depend on
+    // where the checkout lives.
+    let base = std::fs::canonicalize(base_dir).unwrap_or_else(|_| base_dir.to_path_buf());
     for (p, h) in cache.input_hashes() {
-        hasher.update(p.to_string_lossy().as_bytes());
+        let rel = p.strip_prefix(&base).unwrap_or(&p);
+        hasher.update(rel.to_string_lossy().as_bytes());
         hasher.update(&h);
     }
     let content_hash = *hasher.finalize().as_bytes();
