@@ -398,13 +398,21 @@ fn the_content_hash_covers_inputs_but_not_the_checkout_location() {
     let xml = format!(
         r#"<scene><triangleMesh><material><diffuse><albedo><texture filename="t.png"/></albedo></diffuse></material>{tri}</triangleMesh></scene>"#
     );
-    let hash = |png: &[u8]| compile_text(&xml, &[("t.png", png)]).1.unwrap().content_hash;
+    let hash = |png: &[u8]| {
+        compile_text(&xml, &[("t.png", png)])
+            .1
+            .unwrap()
+            .content_hash
+    };
     // Two temporary folders: same hash.
     assert_eq!(hash(&png), hash(&png));
     // A changed texture: a different hash.
     let mut other = Vec::new();
     image::RgbImage::from_pixel(2, 2, image::Rgb([0, 255, 0]))
-        .write_to(&mut std::io::Cursor::new(&mut other), image::ImageFormat::Png)
+        .write_to(
+            &mut std::io::Cursor::new(&mut other),
+            image::ImageFormat::Png,
+        )
         .unwrap();
     assert_ne!(hash(&png), hash(&other));
 }

@@ -11,7 +11,7 @@ use crate::diag::{Diagnostic, Diagnostics, Span};
 use crate::ir::*;
 use crate::polygon;
 use formats::{TriShading, Triangle, NO_LIGHT, SHADING_HAS_NORMALS, SHADING_HAS_UVS};
-use glam::{DMat3, DMat4, DVec2, DVec3};
+use glam::{DMat3, DMat4, DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -302,20 +302,29 @@ impl Baker<'_, '_> {
                 self.no_uv_error(obj.span, key, &path);
                 return;
             }
+            // Each vertex is transformed once, then faces gather.
+            let wp: Vec<Vec3> = mesh
+                .positions
+                .par_iter()
+                .with_min_len(4096)
+                .map(|p| xf.point(DVec3::from(p.map(f64::from))))
+                .collect();
+            let wn: Vec<Option<Vec3>> = mesh
+                .normals
+                .par_iter()
+                .with_min_len(4096)
+                .map(|n| xf.normal(DVec3::from(n.map(f64::from))))
+                .collect();
             let results: Vec<Option<(Triangle, TriShading, bool)>> = mesh
                 .faces
                 .par_iter()
                 .with_min_len(4096)
                 .map(|f| {
-                    let p =
-                        f.p.map(|i| DVec3::from(mesh.positions[i as usize].map(f64::from)));
-                    let n = f
-                        .n
-                        .map(|n| n.map(|i| DVec3::from(mesh.normals[i as usize].map(f64::from))));
-                    let t = f
-                        .t
-                        .map(|t| t.map(|i| DVec2::from(mesh.texcoords[i as usize].map(f64::from))));
-                    xf.apply(&LocalTri { p, n, t })
+                    let p = f.p.map(|i| wp[i as usize]);
+                    let n = f.n.map(|n| n.map(|i| wn[i as usize]));
+                    let t =
+                        f.t.map(|t| t.map(|i| Vec2::from(mesh.texcoords[i as usize])));
+                    xf.assemble(p, n, t)
                 })
                 .collect();
             for r in results {
@@ -414,12 +423,35 @@ impl Xform {
         }
     }
 
-    /// The stored triangle, or `None` when it has zero area as stored.
-    /// The flag says vertex normals were unusable and dropped.
+    /// A point in world space, stored precision.
+    fn point(&self, p: DVec3) -> Vec3 {
+        self.m.transform_point3(p).as_vec3()
+    }
+
+    /// A unit world-space normal, or `None` when it is unusable (zero or
+    /// not finite after the transform).
+    fn normal(&self, n: DVec3) -> Option<Vec3> {
+        let w = (self.normal * n).normalize_or_zero().as_vec3();
+        (w.is_finite() && w.length_squared() > 0.0).then_some(w)
+    }
+
+    /// A local triangle transformed and stored.
     fn apply(&self, t: &LocalTri) -> Option<(Triangle, TriShading, bool)> {
-        let mut p = t.p.map(|p| self.m.transform_point3(p).as_vec3());
-        let mut n = t.n;
-        let mut uv = t.t;
+        let p = t.p.map(|p| self.point(p));
+        let n = t.n.map(|n| n.map(|n| self.normal(n)));
+        let uv = t.t.map(|t| t.map(|t| t.as_vec2()));
+        self.assemble(p, n, uv)
+    }
+
+    /// The stored triangle from world-space vertices, or `None` when it has
+    /// zero area as stored. The flag says vertex normals were unusable and
+    /// dropped (the triangle is flat-shaded).
+    fn assemble(
+        &self,
+        mut p: [Vec3; 3],
+        mut n: Option<[Option<Vec3>; 3]>,
+        mut uv: Option<[Vec2; 3]>,
+    ) -> Option<(Triangle, TriShading, bool)> {
         if self.mirror {
             p.swap(1, 2);
             if let Some(n) = &mut n {
@@ -430,8 +462,7 @@ impl Xform {
             }
         }
         let q = p.map(|v| v.as_dvec3());
-        let cross = (q[1] - q[0]).cross(q[2] - q[0]);
-        let area2 = cross.length_squared();
+        let area2 = (q[1] - q[0]).cross(q[2] - q[0]).length_squared();
         if area2.is_nan() || area2 <= 0.0 {
             return None;
         }
@@ -439,17 +470,17 @@ impl Xform {
         let mut sn = [[0.0f32; 3]; 3];
         let mut flat = false;
         if let Some(n) = n {
-            let w = n.map(|n| (self.normal * n).normalize_or_zero().as_vec3());
-            if w.iter().all(|v| v.is_finite() && v.length_squared() > 0.0) {
-                sn = w.map(|v| v.to_array());
-                flags |= SHADING_HAS_NORMALS;
-            } else {
-                flat = true;
+            match n {
+                [Some(a), Some(b), Some(c)] => {
+                    sn = [a.to_array(), b.to_array(), c.to_array()];
+                    flags |= SHADING_HAS_NORMALS;
+                }
+                _ => flat = true,
             }
         }
         let mut suv = [[0.0f32; 2]; 3];
         if let Some(uv) = uv {
-            suv = uv.map(|t| t.as_vec2().to_array());
+            suv = uv.map(|t| t.to_array());
             flags |= SHADING_HAS_UVS;
         }
         Some((
