@@ -416,3 +416,19 @@ fn the_content_hash_covers_inputs_but_not_the_checkout_location() {
         .unwrap();
     assert_ne!(hash(&png), hash(&other));
 }
+
+#[test]
+fn obj_faces_keep_their_order_and_zero_area_ones_are_dropped() {
+    let obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 2 2\nf 1 2 3\nf 1 1 2\nf 2 3 1\nf 4 4 4\nf 3 1 2\n";
+    let xml = r#"<scene><triangleMesh filename="m.obj"/></scene>"#;
+    let (d, out) = compile_text(xml, &[("m.obj", obj)]);
+    let out = out.unwrap_or_else(|| panic!("{d}"));
+    assert!(d.contains("2 zero-area triangles dropped"), "{d}");
+    with_blob(&out, |b| {
+        let firsts: Vec<[f32; 3]> = b.triangles.iter().map(|t| t.v[0]).collect();
+        assert_eq!(
+            firsts,
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        );
+    });
+}

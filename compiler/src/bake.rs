@@ -10,6 +10,7 @@ use crate::assets::ObjMesh;
 use crate::diag::{Diagnostic, Diagnostics, Span};
 use crate::ir::*;
 use crate::polygon;
+use bytemuck::Zeroable;
 use formats::{TriShading, Triangle, NO_LIGHT, SHADING_HAS_NORMALS, SHADING_HAS_UVS};
 use glam::{DMat3, DMat4, DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
@@ -315,29 +316,32 @@ impl Baker<'_, '_> {
                 .with_min_len(4096)
                 .map(|n| xf.normal(DVec3::from(n.map(f64::from))))
                 .collect();
-            let results: Vec<Option<(Triangle, TriShading, bool)>> = mesh
-                .faces
-                .par_iter()
+            // Written in place, in parallel; zero-area faces are compacted
+            // out afterwards (they are rare).
+            let base = self.out.triangles.len();
+            let n = mesh.faces.len();
+            self.out.triangles.resize(base + n, Triangle::zeroed());
+            self.out.shading.resize(base + n, TriShading::zeroed());
+            let mut state = vec![0u8; n];
+            self.out.triangles[base..]
+                .par_iter_mut()
+                .zip(self.out.shading[base..].par_iter_mut())
+                .zip(state.par_iter_mut())
+                .zip(mesh.faces.par_iter())
                 .with_min_len(4096)
-                .map(|f| {
+                .for_each(|(((tri, sh), st), f)| {
                     let p = f.p.map(|i| wp[i as usize]);
                     let n = f.n.map(|n| n.map(|i| wn[i as usize]));
                     let t =
                         f.t.map(|t| t.map(|i| Vec2::from(mesh.texcoords[i as usize])));
-                    xf.assemble(p, n, t)
-                })
-                .collect();
-            for r in results {
-                match r {
-                    Some((tri, sh, flat)) => {
-                        self.out.triangles.push(tri);
-                        self.out.shading.push(sh);
-                        self.out.keys.push((key, light_idx));
-                        self.out.flat_fallback += flat as u64;
+                    if let Some((a, b, flat)) = xf.assemble(p, n, t) {
+                        (*tri, *sh, *st) = (a, b, 1 + flat as u8);
                     }
-                    None => self.out.degenerate += 1,
-                }
-            }
+                });
+            let kept = compact(&mut self.out.triangles, &mut self.out.shading, base, &state);
+            self.out.degenerate += (n - kept) as u64;
+            self.out.flat_fallback += state.iter().filter(|&&s| s == 2).count() as u64;
+            self.out.keys.resize(base + kept, (key, light_idx));
         }
         let count = self.out.triangles.len() - first;
         if self.out.triangles[first..]
@@ -402,6 +406,30 @@ impl Baker<'_, '_> {
         }
         out
     }
+}
+
+/// Removes the records after `base` whose `state` is 0 (zero area),
+/// keeping order; returns how many were kept.
+fn compact(
+    tris: &mut Vec<Triangle>,
+    shading: &mut Vec<TriShading>,
+    base: usize,
+    state: &[u8],
+) -> usize {
+    let Some(first) = state.iter().position(|&s| s == 0) else {
+        return state.len();
+    };
+    let mut w = base + first;
+    for (k, &st) in state.iter().enumerate().skip(first) {
+        if st != 0 {
+            tris[w] = tris[base + k];
+            shading[w] = shading[base + k];
+            w += 1;
+        }
+    }
+    tris.truncate(w);
+    shading.truncate(w);
+    w - base
 }
 
 /// A world transform ready to apply: M for points, the inverse transpose

@@ -38,6 +38,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+/// blake3 of an input file's bytes (multi-threaded for large files).
+pub(crate) fn formats_checksum(bytes: &[u8]) -> [u8; 32] {
+    formats::checksum(bytes)
+}
+
 /// The compiler's version, part of every blob's content hash.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
@@ -471,8 +476,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         _ => PathBuf::from("."),
     };
     let mut tmp = tempfile::NamedTempFile::new_in(&dir)?;
+    // No fsync: the rename makes the write atomic for readers; like other
+    // compilers we do not pay for durability across a power loss.
     tmp.write_all(bytes)?;
-    tmp.as_file().sync_all()?;
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
 }

@@ -4,6 +4,7 @@ use clap::{Parser, ValueEnum};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::{Duration, Instant};
 
 /// kiln scene compiler: validates an XML scene, resolves refs, bakes
 /// transforms, loads OBJ meshes and textures, and writes a render-ready blob
@@ -53,27 +54,32 @@ fn main() -> ExitCode {
     };
     let c = scenec::compile(&cli.scene);
     eprint!("{}", c.render_diagnostics(color));
-    if cli.timings {
-        let total: std::time::Duration = c.timings.iter().map(|(_, d)| *d).sum();
-        eprintln!("timings:");
-        for (name, d) in &c.timings {
-            eprintln!("  {name:<8} {:>10.3} ms", d.as_secs_f64() * 1e3);
+    let mut timings = c.timings;
+    let report = |timings: &[(&str, Duration)]| {
+        if cli.timings {
+            print_timings(timings);
         }
-        eprintln!("  {:<8} {:>10.3} ms", "total", total.as_secs_f64() * 1e3);
-    }
+    };
     let Some(out) = c.output else {
+        report(&timings);
         return ExitCode::from(1);
     };
     if let Some(Emit::Ir) = cli.emit {
         print!("{}", out.ir_text);
         if cli.output.is_none() {
+            report(&timings);
             return ExitCode::SUCCESS;
         }
     }
     let path = cli
         .output
+        .clone()
         .unwrap_or_else(|| cli.scene.with_extension("bin"));
-    if let Err(e) = scenec::write_atomic(&path, &out.blob) {
+    let t = Instant::now();
+    let written = scenec::write_atomic(&path, &out.blob);
+    timings.push(("save", t.elapsed()));
+    report(&timings);
+    if let Err(e) = written {
         eprintln!("error: cannot write `{}`: {e}", path.display());
         return ExitCode::from(1);
     }
@@ -85,4 +91,13 @@ fn main() -> ExitCode {
         out.features.names().join(", ")
     );
     ExitCode::SUCCESS
+}
+
+fn print_timings(timings: &[(&str, Duration)]) {
+    let total: Duration = timings.iter().map(|(_, d)| *d).sum();
+    eprintln!("timings:");
+    for (name, d) in timings {
+        eprintln!("  {name:<8} {:>10.3} ms", d.as_secs_f64() * 1e3);
+    }
+    eprintln!("  {:<8} {:>10.3} ms", "total", total.as_secs_f64() * 1e3);
 }

@@ -154,8 +154,15 @@ impl AssetCache {
         let key = canonical(path)?;
         let slot = Arc::clone(lock(&self.objs).entry(key.clone()).or_default());
         slot.get_or_init(|| {
-            let bytes = self.read(path, key)?;
-            obj::parse_obj(&bytes, path).map(Arc::new)
+            let bytes = read_file(path)?;
+            self.decodes.fetch_add(1, Ordering::Relaxed);
+            // Hash on one core while the other parses.
+            let (hash, mesh) = rayon::join(
+                || crate::formats_checksum(&bytes),
+                || obj::parse_obj(&bytes, path),
+            );
+            lock(&self.hashes).insert(key, hash);
+            mesh.map(Arc::new)
         })
         .clone()
     }

@@ -67,23 +67,57 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<ObjMesh, AssetError> {
     // A byte-order mark would otherwise hide the first line's keyword.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
 
-    let scan = scan_faces(text, path)?;
-
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
     };
-    let mut reader = Cursor::new(text.as_bytes());
-    // The material loader is never asked to open anything: materials are
-    // ignored, so a missing .mtl is not an error.
-    let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |_| {
-        Ok((Vec::new(), Default::default()))
-    })
-    .map_err(|e| AssetError::obj(path, describe_tobj_error(text, e)))?;
+    // The index check and tobj run side by side. tobj can panic on indices
+    // the check rejects, so it runs under `catch_unwind`, silenced; the
+    // check's located message is the one reported.
+    let (scan, parsed) = rayon::join(
+        || scan_faces(text, path),
+        || {
+            quiet_catch_unwind(|| {
+                let mut reader = Cursor::new(text.as_bytes());
+                // The material loader is never asked to open anything:
+                // materials are ignored, so a missing .mtl is not an error.
+                tobj::load_obj_buf(&mut reader, &options, |_| {
+                    Ok((Vec::new(), Default::default()))
+                })
+            })
+        },
+    );
+    let scan = scan?;
+    let (models, _materials) = match parsed {
+        Ok(r) => r.map_err(|e| AssetError::obj(path, describe_tobj_error(text, e)))?,
+        Err(_) => return Err(AssetError::obj(path, "the OBJ reader failed on this file")),
+    };
 
     flatten(models, &scan.flags, path)
+}
+
+thread_local! {
+    static QUIET: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f`, turning a panic into `Err` without printing it (the panic hook
+/// stays silent on this thread while `f` runs; elsewhere it is unchanged).
+fn quiet_catch_unwind<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(|q| q.get()) {
+                previous(info)
+            }
+        }));
+    });
+    QUIET.with(|q| q.set(true));
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    QUIET.with(|q| q.set(false));
+    r
 }
 
 /// Per-triangle flags recorded by [`scan_faces`].
