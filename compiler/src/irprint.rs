@@ -31,6 +31,7 @@ pub fn print(
     baked: &Baked,
     features: &formats::FeatureSet,
     mat_of: &dyn Fn(MatKey) -> u32,
+    bvh: Option<&formats::blob::BvhStats>,
 ) -> String {
     let mut o = String::new();
     let c = &m.camera;
@@ -211,6 +212,13 @@ pub fn print(
         v3(b.min),
         v3(b.max)
     );
+    if let Some(s) = bvh.filter(|s| s.nodes > 0) {
+        let _ = writeln!(
+            o,
+            "bvh: {} nodes, {} leaves, depth {}, SAH cost {:.2}",
+            s.nodes, s.leaves, s.max_depth, s.sah_cost
+        );
+    }
     o
 }
 

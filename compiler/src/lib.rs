@@ -1,12 +1,14 @@
 //! `scenec`: the kiln scene compiler.
 //!
 //! ```text
-//! scene.xml → parse → resolve → assets → bake → analyse → emit → scene.bin
+//! scene.xml → parse → resolve → assets → bake → accel → analyse → emit → scene.bin
 //! ```
 //! - [`parse`]: quick-xml to an element tree with byte spans.
 //! - [`resolve`]: ids, refs, defaults, type checks → [`ir::Ir`] (arenas + handles).
 //! - [`assets`]: OBJ files and images, each read once.
 //! - [`bake`]: the scene graph flattened into world-space triangles.
+//! - [`accel`]: the binned-SAH BVH (intersector `bvh` only); triangles are
+//!   stored in its leaf order.
 //! - [`analyse`]: the feature set.
 //! - [`emit`]: manifest and sections, written through `formats::BlobWriter`.
 //!
@@ -14,6 +16,8 @@
 //! them with the output (if there were no errors), never panicking on
 //! input and never writing a partial file (see [`write_atomic`]).
 
+pub mod accel;
+pub mod accel_wide;
 pub mod analyse;
 pub mod assets;
 pub mod bake;
@@ -31,7 +35,7 @@ use crate::assets::{AssetCache, ObjMesh};
 use crate::bake::MatKey;
 use crate::diag::{Diagnostic, Diagnostics, Sources, Span};
 use crate::ir::*;
-use formats::{Aabb, BlobWriter, CompileStats, FeatureSet, Manifest, SectionKind};
+use formats::{Aabb, BlobWriter, CompileStats, FeatureSet, Intersector, Manifest, SectionKind};
 use rayon::prelude::*;
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -190,12 +194,15 @@ fn compile_source(
         needs_uv: &needs_uv,
         mat_name: &mat_name,
     };
-    let baked = timed(timings, "bake", || bake::bake(&ir, &inputs, diags));
+    let mut baked = timed(timings, "bake", || bake::bake(&ir, &inputs, diags));
     if diags.has_errors() {
         return None;
     }
+    let intersector = ir.intersector();
+    let bvh = (intersector == Intersector::Bvh)
+        .then(|| timed(timings, "accel", || accel::build(&baked.triangles)));
 
-    let emitted = timed(timings, "emit", || emit::emit(&ir, &baked, &images, diags));
+    let mut emitted = timed(timings, "emit", || emit::emit(&ir, &baked, &images, diags));
     if diags.has_errors() {
         return None;
     }
@@ -213,7 +220,6 @@ fn compile_source(
     }
     let (w, right, up) = camera::basis(&cam);
     let f3 = |v: glam::DVec3| v.as_vec3().to_array();
-    let intersector = ir.intersector();
     let features = timed(timings, "analyse", || {
         analyse::features(
             &emitted.materials,
@@ -260,6 +266,43 @@ fn compile_source(
         },
     };
 
+    // The IR text lists instances by their triangle ranges in bake order
+    // (and maps material keys through the emitted indices), so it is
+    // printed before the triangles move into leaf order.
+    let mat_of = |k: MatKey| {
+        baked
+            .keys
+            .iter()
+            .zip(&emitted.tri_info)
+            .find(|((key, _), _)| *key == k)
+            .map_or(u32::MAX, |(_, t)| t.material)
+    };
+    let ir_text = irprint::print(
+        &manifest,
+        &baked,
+        &features,
+        &mat_of,
+        bvh.as_ref().map(|b| &b.stats),
+    );
+
+    // Leaf order: a leaf's triangles are consecutive, so the kernel needs no
+    // indirection. Emit ran in bake order (material and emitter numbering do
+    // not depend on the tree); its per-triangle records follow here.
+    if let Some(bvh) = &bvh {
+        let t = Instant::now();
+        baked.triangles = bvh.permute(&baked.triangles);
+        baked.shading = bvh.permute(&baked.shading);
+        baked.keys = bvh.permute(&baked.keys);
+        emitted.tri_info = bvh.permute(&emitted.tri_info);
+        let new_index = bvh.inverse();
+        for e in &mut emitted.emitter_tris {
+            e.triangle = new_index[e.triangle as usize];
+        }
+        if let Some((_, d)) = timings.iter_mut().find(|(name, _)| *name == "accel") {
+            *d += t.elapsed();
+        }
+    }
+
     let t = Instant::now();
     let mut hasher = blake3::Hasher::new();
     hasher.update(b"kiln scenec ");
@@ -280,6 +323,9 @@ fn compile_source(
         .pod(SectionKind::Triangles, &baked.triangles)
         .pod(SectionKind::Shading, &baked.shading)
         .pod(SectionKind::TriInfo, &emitted.tri_info);
+    if let Some(bvh) = bvh.as_ref().filter(|b| !b.nodes.is_empty()) {
+        w.pod(SectionKind::BvhNodes, &bvh.nodes);
+    }
     if !emitted.emitter_tris.is_empty() {
         w.pod(SectionKind::EmitterTris, &emitted.emitter_tris);
     }
@@ -289,16 +335,6 @@ fn compile_source(
     let blob = w.finish(features, content_hash);
     timings.push(("write", t.elapsed()));
 
-    // The IR text maps material keys through the emitted indices.
-    let mat_of = |k: MatKey| {
-        baked
-            .keys
-            .iter()
-            .zip(&emitted.tri_info)
-            .find(|((key, _), _)| *key == k)
-            .map_or(u32::MAX, |(_, t)| t.material)
-    };
-    let ir_text = irprint::print(&manifest, &baked, &features, &mat_of);
     Some(Output {
         blob,
         ir_text,

@@ -71,6 +71,7 @@ pub struct Blob<'a> {
     pub shading: &'a [TriShading],
     pub tri_info: &'a [TriInfo],
     pub bvh_nodes: &'a [BvhNode],
+    pub bvh4_nodes: &'a [Bvh4Node],
     pub emitter_tris: &'a [EmitterTri],
     pub texels: &'a [Texel],
     /// The section table as found (for `kernel info`).
@@ -143,7 +144,7 @@ impl<'a> Blob<'a> {
             return Err(BlobError::Checksum("header"));
         }
         let mut sections = Vec::with_capacity(header.section_count as usize);
-        let mut found: [Option<&'a [u8]>; 8] = [None; 8];
+        let mut found: [Option<&'a [u8]>; 9] = [None; 9];
         for chunk in bytes[header_len..table_end].chunks_exact(entry_len) {
             let e: SectionEntry = bytemuck::pod_read_unaligned(chunk);
             let kind = SectionKind::from_u32(e.kind).ok_or(BlobError::UnknownSection(e.kind))?;
@@ -218,6 +219,10 @@ impl<'a> Blob<'a> {
                 get(SectionKind::BvhNodes).unwrap_or(empty),
                 SectionKind::BvhNodes,
             )?,
+            bvh4_nodes: cast(
+                get(SectionKind::Bvh4Nodes).unwrap_or(empty),
+                SectionKind::Bvh4Nodes,
+            )?,
             emitter_tris: cast(
                 get(SectionKind::EmitterTris).unwrap_or(empty),
                 SectionKind::EmitterTris,
@@ -280,6 +285,7 @@ impl<'a> Blob<'a> {
         self.validate_textures()?;
         self.validate_lights()?;
         self.validate_bvh()?;
+        self.validate_bvh4()?;
         Ok(())
     }
 
@@ -314,7 +320,9 @@ impl<'a> Blob<'a> {
         if !(1..=65536).contains(&spp) {
             return Err(invalid("samplesPerPixel is out of range"));
         }
-        if self.manifest.intersector == Intersector::Linear && !self.bvh_nodes.is_empty() {
+        if self.manifest.intersector == Intersector::Linear
+            && !(self.bvh_nodes.is_empty() && self.bvh4_nodes.is_empty())
+        {
             return Err(invalid(
                 "a BVH section in a blob whose intersector is `linear`",
             ));
@@ -465,26 +473,179 @@ impl<'a> Blob<'a> {
         Ok(())
     }
 
+    /// The BVH is a binary tree laid out depth-first (left child right after
+    /// its parent, every node reached exactly once), and its leaves cover
+    /// every triangle exactly once. A blob whose intersector is `bvh` must
+    /// have a BVH (binary or 4-wide) when it has triangles.
     fn validate_bvh(&self) -> Result<(), BlobError> {
         let nodes = self.bvh_nodes;
-        let ntri = self.triangles.len() as u64;
-        for (i, node) in nodes.iter().enumerate() {
-            let finite = node.min.iter().chain(&node.max).all(|x| x.is_finite());
-            let ok = finite
-                && if node.count == 0 {
-                    // Interior: left child is i + 1, right child after it.
-                    (i + 1) < nodes.len()
-                        && (node.index as usize) > i + 1
-                        && (node.index as usize) < nodes.len()
-                } else {
-                    (node.index as u64) + (node.count as u64) <= ntri
-                };
-            if !ok {
-                return Err(invalid(format!(
-                    "BVH node {i} has an invalid child or range"
-                )));
+        let ntri = self.triangles.len();
+        if nodes.is_empty() {
+            if self.manifest.intersector == Intersector::Bvh
+                && ntri > 0
+                && self.bvh4_nodes.is_empty()
+            {
+                return Err(invalid(
+                    "the intersector is `bvh` but the blob has no BVH: recompile with scenec",
+                ));
             }
+            return Ok(());
+        }
+        let bad = |i: usize, why: &str| invalid(format!("BVH node {i} {why}"));
+        let mut covered = vec![0u64; ntri.div_ceil(64)];
+        // Right children still to visit, deepest last.
+        let mut pending: Vec<u32> = Vec::new();
+        for (i, node) in nodes.iter().enumerate() {
+            let ok_box = node.min.iter().chain(&node.max).all(|x| x.is_finite())
+                && (0..3).all(|a| node.min[a] <= node.max[a]);
+            if !ok_box {
+                return Err(bad(i, "has a non-finite or inverted box"));
+            }
+            if node.count == 0 {
+                // Interior: left child is i + 1, the right child after it.
+                let r = node.index as usize;
+                if r <= i + 1 || r >= nodes.len() {
+                    return Err(bad(i, "has an invalid child"));
+                }
+                pending.push(node.index);
+            } else {
+                let first = node.index as usize;
+                let end = first
+                    .checked_add(node.count as usize)
+                    .filter(|&end| end <= ntri)
+                    .ok_or_else(|| bad(i, "has a triangle range past the end"))?;
+                for t in first..end {
+                    let (word, bit) = (t / 64, 1u64 << (t % 64));
+                    if covered[word] & bit != 0 {
+                        return Err(bad(i, &format!("holds triangle {t}, already in a leaf")));
+                    }
+                    covered[word] |= bit;
+                }
+                // Depth-first: after a leaf comes the right child of the
+                // deepest interior node whose right side is not yet visited.
+                let next = pending.pop();
+                if next.map_or(i + 1 != nodes.len(), |r| r as usize != i + 1) {
+                    return Err(bad(
+                        i,
+                        "is followed by a node outside the depth-first order",
+                    ));
+                }
+            }
+        }
+        // The last node is a leaf (an interior one fails above) and nothing
+        // is pending after it.
+        if let Some(t) = (0..ntri).find(|&t| covered[t / 64] & (1 << (t % 64)) == 0) {
+            return Err(invalid(format!("triangle {t} is in no BVH leaf")));
         }
         Ok(())
     }
+
+    /// The 4-wide BVH is a tree rooted at node 0 whose interior children
+    /// come strictly after their parent (so traversal terminates), each
+    /// node referenced once; used slots have finite boxes and leaves cover
+    /// every triangle exactly once.
+    fn validate_bvh4(&self) -> Result<(), BlobError> {
+        let nodes = self.bvh4_nodes;
+        if nodes.is_empty() {
+            return Ok(());
+        }
+        let ntri = self.triangles.len();
+        let bad = |i: usize, s: usize, why: &str| invalid(format!("BVH4 node {i} slot {s} {why}"));
+        let mut covered = vec![0u64; ntri.div_ceil(64)];
+        let mut referenced = vec![false; nodes.len()];
+        for (i, node) in nodes.iter().enumerate() {
+            if i > 0 && !referenced[i] {
+                return Err(invalid(format!("BVH4 node {i} has no parent")));
+            }
+            for s in 0..4 {
+                if node.is_empty_slot(s) {
+                    continue;
+                }
+                let (min, max) = node.slot_box(s);
+                if !min.iter().chain(&max).all(|x| x.is_finite()) {
+                    return Err(bad(i, s, "has a non-finite box"));
+                }
+                let child = node.child[s] as usize;
+                if node.count[s] == 0 {
+                    if child <= i || child >= nodes.len() || referenced[child] {
+                        return Err(bad(i, s, "has an invalid child"));
+                    }
+                    referenced[child] = true;
+                    continue;
+                }
+                let end = child
+                    .checked_add(node.count[s] as usize)
+                    .filter(|&end| end <= ntri)
+                    .ok_or_else(|| bad(i, s, "has a triangle range past the end"))?;
+                for t in child..end {
+                    let (word, bit) = (t / 64, 1u64 << (t % 64));
+                    if covered[word] & bit != 0 {
+                        return Err(bad(i, s, &format!("holds triangle {t}, already in a leaf")));
+                    }
+                    covered[word] |= bit;
+                }
+            }
+        }
+        if let Some(t) = (0..ntri).find(|&t| covered[t / 64] & (1 << (t % 64)) == 0) {
+            return Err(invalid(format!("triangle {t} is in no BVH4 leaf")));
+        }
+        Ok(())
+    }
+}
+
+/// Summary figures of a binary BVH in the blob layout (for `kernel info`
+/// and `scenec --emit ir`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BvhStats {
+    pub nodes: u64,
+    pub leaves: u64,
+    /// Most triangles in one leaf.
+    pub max_leaf: u32,
+    /// Edges from the root to the deepest leaf (0 for a lone leaf).
+    pub max_depth: u32,
+    /// Sum over nodes of `area(node) / area(root)` times the node's cost:
+    /// 1 for an interior node (traversal), its triangle count for a leaf
+    /// (one intersection each).
+    pub sah_cost: f64,
+    pub bytes: u64,
+}
+
+/// [`BvhStats`] of depth-first `nodes`, in one pass. Never panics; the
+/// figures are meaningful for a validated BVH.
+pub fn bvh_stats(nodes: &[BvhNode]) -> BvhStats {
+    let area = |n: &BvhNode| {
+        let d: [f64; 3] = std::array::from_fn(|a| (n.max[a] as f64 - n.min[a] as f64).max(0.0));
+        d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+    };
+    let mut s = BvhStats {
+        nodes: nodes.len() as u64,
+        bytes: std::mem::size_of_val(nodes) as u64,
+        ..BvhStats::default()
+    };
+    let Some(root) = nodes.first() else {
+        return s;
+    };
+    let root_area = area(root);
+    // Depths of the right children still to visit.
+    let mut pending: Vec<u32> = Vec::new();
+    let mut depth = 0u32;
+    for n in nodes {
+        let weight = if root_area > 0.0 {
+            area(n) / root_area
+        } else {
+            1.0
+        };
+        if n.count == 0 {
+            s.sah_cost += weight;
+            depth += 1;
+            pending.push(depth);
+        } else {
+            s.sah_cost += weight * n.count as f64;
+            s.leaves += 1;
+            s.max_leaf = s.max_leaf.max(n.count);
+            s.max_depth = s.max_depth.max(depth);
+            depth = pending.pop().unwrap_or(0);
+        }
+    }
+    s
 }

@@ -81,11 +81,15 @@ pub enum SectionKind {
     EmitterTris = 6,
     /// [`Texel`] records of every texture, one after another.
     Texels = 7,
+    /// [`Bvh4Node`] records: the binary BVH collapsed to 4 children per node
+    /// (present only when the intersector is `bvh`; the kernel prefers it
+    /// to `BvhNodes`).
+    Bvh4Nodes = 8,
 }
 
 impl SectionKind {
     /// Every kind this version knows, in table order.
-    pub const ALL: [SectionKind; 7] = [
+    pub const ALL: [SectionKind; 8] = [
         SectionKind::Manifest,
         SectionKind::Triangles,
         SectionKind::Shading,
@@ -93,6 +97,7 @@ impl SectionKind {
         SectionKind::BvhNodes,
         SectionKind::EmitterTris,
         SectionKind::Texels,
+        SectionKind::Bvh4Nodes,
     ];
 
     /// The kind with this numeric value.
@@ -110,6 +115,7 @@ impl SectionKind {
             SectionKind::BvhNodes => std::mem::size_of::<BvhNode>(),
             SectionKind::EmitterTris => std::mem::size_of::<EmitterTri>(),
             SectionKind::Texels => std::mem::size_of::<Texel>(),
+            SectionKind::Bvh4Nodes => std::mem::size_of::<Bvh4Node>(),
         }) as u32
     }
 
@@ -123,6 +129,7 @@ impl SectionKind {
             SectionKind::BvhNodes => "bvh-nodes",
             SectionKind::EmitterTris => "emitter-tris",
             SectionKind::Texels => "texels",
+            SectionKind::Bvh4Nodes => "bvh4-nodes",
         }
     }
 }
@@ -171,6 +178,72 @@ pub struct BvhNode {
     pub index: u32,
     pub max: [f32; 3],
     pub count: u32,
+}
+
+/// [`Bvh4Node::child`] of an unused child slot (its `count` is 0).
+pub const BVH4_EMPTY: u32 = u32::MAX;
+
+/// A node of the 4-wide BVH (depth-first, root at 0, every interior child
+/// after its parent). The boxes of the four children are stored SoA so that
+/// one SIMD instruction tests a plane of all four. Child slot `i` is
+/// - a leaf when `count[i] > 0`: `count[i]` triangles from `child[i]`,
+/// - an interior node when `count[i] == 0`: node `child[i]`,
+/// - empty when `count[i] == 0` and `child[i] == BVH4_EMPTY` (the box is
+///   then `+inf..-inf`, which no slab test enters).
+///
+/// Used slots come first, in the binary tree's depth-first order, so leaf
+/// ranges increase with the slot. 128 bytes: in a 64-byte aligned section
+/// every node spans exactly two cache lines.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct Bvh4Node {
+    pub min_x: [f32; 4],
+    pub min_y: [f32; 4],
+    pub min_z: [f32; 4],
+    pub max_x: [f32; 4],
+    pub max_y: [f32; 4],
+    pub max_z: [f32; 4],
+    pub child: [u32; 4],
+    pub count: [u32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<Bvh4Node>() == 128);
+
+impl Bvh4Node {
+    /// A node whose four slots are empty.
+    pub const EMPTY: Bvh4Node = Bvh4Node {
+        min_x: [f32::INFINITY; 4],
+        min_y: [f32::INFINITY; 4],
+        min_z: [f32::INFINITY; 4],
+        max_x: [f32::NEG_INFINITY; 4],
+        max_y: [f32::NEG_INFINITY; 4],
+        max_z: [f32::NEG_INFINITY; 4],
+        child: [BVH4_EMPTY; 4],
+        count: [0; 4],
+    };
+
+    /// Whether slot `i` holds no child.
+    pub fn is_empty_slot(&self, i: usize) -> bool {
+        self.count[i] == 0 && self.child[i] == BVH4_EMPTY
+    }
+
+    /// The box of slot `i` as `(min, max)`.
+    pub fn slot_box(&self, i: usize) -> ([f32; 3], [f32; 3]) {
+        (
+            [self.min_x[i], self.min_y[i], self.min_z[i]],
+            [self.max_x[i], self.max_y[i], self.max_z[i]],
+        )
+    }
+
+    /// Sets the box of slot `i`.
+    pub fn set_slot_box(&mut self, i: usize, min: [f32; 3], max: [f32; 3]) {
+        self.min_x[i] = min[0];
+        self.min_y[i] = min[1];
+        self.min_z[i] = min[2];
+        self.max_x[i] = max[0];
+        self.max_y[i] = max[1];
+        self.max_z[i] = max[2];
+    }
 }
 
 /// One triangle of an area light with the light's area CDF up to and

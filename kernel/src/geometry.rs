@@ -10,15 +10,19 @@
 //!   traversal of the compiler's binary BVH, both giving the same closest hit
 //!   (ties broken by the lowest triangle index) and an any-hit query for
 //!   shadow rays.
+//! - [`bvh4`]: traversal of the 4-wide BVH with SIMD child-box tests
+//!   (SSE4.1 or AVX2 when the CPU has them, scalar otherwise), the same hits.
 //!
 //! All ray arithmetic is `f32`, as the blob stores it; error bounds follow
 //! pbrt-v4's `gamma(n)` analysis.
 
 pub mod accel;
+pub mod bvh4;
 pub mod spawn;
 pub mod triangle;
 
 pub use accel::{Accel, BvhIntersector, Hit, Intersector, LinearIntersector};
+pub use bvh4::{Bvh4Intersector, Simd};
 pub use spawn::{offset_ray_origin, spawn_ray, spawn_ray_to, spawn_ray_to_point, SHADOW_EPSILON};
 pub use triangle::{hit_point, intersect_sheared, intersect_triangle, ShearedRay, TriHit};
 

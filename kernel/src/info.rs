@@ -176,14 +176,24 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
     };
     let _ = writeln!(s, "  renderer     {renderer}");
     let intersector = match m.intersector {
-        Intersector::Linear => "linear".to_string(),
-        Intersector::Bvh if blob.bvh_nodes.is_empty() => {
-            "bvh requested, but the blob has no BVH nodes: the kernel tests triangles linearly"
-                .to_string()
-        }
-        Intersector::Bvh => format!("bvh ({} nodes)", blob.bvh_nodes.len()),
+        Intersector::Linear => "linear",
+        Intersector::Bvh if blob.triangles.is_empty() => "bvh (no triangles, no BVH)",
+        Intersector::Bvh => "bvh",
     };
     let _ = writeln!(s, "  intersector  {intersector}");
+    if !blob.bvh_nodes.is_empty() {
+        let b = formats::blob::bvh_stats(blob.bvh_nodes);
+        let _ = writeln!(
+            s,
+            "  bvh          {} nodes ({}), {} leaves of up to {} triangles, max depth {}, SAH cost {:.2}",
+            b.nodes,
+            bytes(b.bytes),
+            b.leaves,
+            b.max_leaf,
+            b.max_depth,
+            b.sah_cost
+        );
+    }
     let b = &m.bounds;
     if b.min.iter().zip(&b.max).any(|(lo, hi)| lo > hi) {
         let _ = writeln!(s, "  bounds       (empty)");
@@ -217,6 +227,24 @@ mod tests {
             "renderer     raycasting",
             "intersector  linear",
             "bounds       (-2 -2 0) - (2 2 0)",
+        ] {
+            assert!(s.contains(want), "missing {want:?} in\n{s}");
+        }
+        assert!(!s.contains("  bvh  "), "{s}");
+    }
+
+    #[test]
+    fn summary_describes_the_bvh() {
+        let mut b = testutil::quad_with_point_light();
+        b.bvh = true;
+        let bytes = b.finish();
+        let buf = formats::AlignedBuf::new(&bytes);
+        let blob = Blob::parse(buf.as_bytes()).unwrap();
+        let s = summary(Path::new("scene.bin"), &blob);
+        // Two triangles, one per leaf under a root.
+        for want in [
+            "intersector  bvh\n",
+            "bvh          3 nodes (96 B), 2 leaves of up to 1 triangles, max depth 1, SAH cost",
         ] {
             assert!(s.contains(want), "missing {want:?} in\n{s}");
         }

@@ -18,6 +18,7 @@
 //! - [`render`]: the renderers (one module each), tiled over rayon.
 //! - [`film`]: the image and its encoders (PNG, EXR, PFM), written atomically.
 //! - [`info`]: the summary `kernel info` prints.
+//! - [`trace`]: `kernel trace`, timing a file of rays against the intersector.
 //!
 //! A typical end-to-end use:
 //!
@@ -39,6 +40,7 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod shading;
+pub mod trace;
 
 #[cfg(test)]
 pub(crate) mod testutil;

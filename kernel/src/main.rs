@@ -3,6 +3,7 @@
 //! ```text
 //! kernel SCENE.bin -o OUT.png [--seed N] [--threads N] [--spp N]
 //! kernel info SCENE.bin
+//! kernel trace SCENE.bin --rays RAYS.bin [--any-hit] [--threads N] [--out HITS.bin]
 //! ```
 //!
 //! Exit codes: 0 success, 1 bad input (a missing, corrupt or unsupported
@@ -26,7 +27,7 @@ use std::time::Instant;
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true,
     arg_required_else_help = true,
-    after_help = "Examples:\n  scenec scene.xml -o scene.bin\n  kernel scene.bin -o out.png\n  kernel scene.bin -o out.exr --seed 7 --threads 2\n  kernel info scene.bin\n\n\
+    after_help = "Examples:\n  scenec scene.xml -o scene.bin\n  kernel scene.bin -o out.png\n  kernel scene.bin -o out.exr --seed 7 --threads 2\n  kernel info scene.bin\n  kernel trace scene.bin --rays rays.bin --threads 1\n\n\
                   Exit codes: 0 success, 1 bad input (missing, corrupt or unsupported blob), 2 bad usage."
 )]
 struct Cli {
@@ -71,6 +72,39 @@ enum Command {
         #[arg(value_name = "SCENE.bin")]
         scene: PathBuf,
     },
+    /// Trace a file of rays against the scene's intersector and time it.
+    ///
+    /// Prints one JSON line to stdout:
+    /// {"rays":N,"hits":H,"seconds":S,"mrays_per_s":R}, where seconds is the
+    /// tracing loop alone. Prints to stderr the time to map and validate the
+    /// blob and trace the first ray.
+    #[command(
+        after_help = "Rays file: little-endian f32 records `ox oy oz dx dy dz`, 24 bytes per ray.\n\
+                      Hits file: per ray, `t` (f32) then the triangle (u32). A miss is +inf and\n\
+                      4294967295; with --any-hit a hit is t = 0 and triangle 4294967295 (the\n\
+                      query tells only whether something is hit).\n\n\
+                      Exit codes: 0 success, 1 bad input (blob or rays file), 2 bad usage."
+    )]
+    Trace {
+        /// The compiled scene.
+        #[arg(value_name = "SCENE.bin")]
+        scene: PathBuf,
+        /// The rays to trace (24 bytes each: ox oy oz dx dy dz, little-endian f32).
+        #[arg(long, value_name = "RAYS.bin")]
+        rays: PathBuf,
+        /// Any-hit queries (stop at the first triangle found) instead of closest hit.
+        #[arg(long)]
+        any_hit: bool,
+        /// Threads [default: one per core]; 1 traces on the main thread.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
+        threads: Option<u32>,
+        /// Write per ray `t` (f32) and triangle index (u32), atomically.
+        #[arg(long, value_name = "HITS.bin")]
+        out: Option<PathBuf>,
+        /// No timing line on stderr.
+        #[arg(short, long)]
+        quiet: bool,
+    },
 }
 
 fn fail(msg: impl std::fmt::Display, code: u8) -> ExitCode {
@@ -90,6 +124,81 @@ fn info(scene: &Path) -> ExitCode {
         }
         Err(e) => fail(e, 1),
     }
+}
+
+struct TraceArgs<'a> {
+    scene: &'a Path,
+    rays: &'a Path,
+    any_hit: bool,
+    threads: Option<u32>,
+    out: Option<&'a Path>,
+    quiet: bool,
+}
+
+fn trace(a: &TraceArgs) -> ExitCode {
+    use kernel::trace::{FirstRay, Query};
+    if let Some(dir) = a
+        .out
+        .and_then(Path::parent)
+        .filter(|d| !d.as_os_str().is_empty())
+    {
+        if !dir.is_dir() {
+            return fail(
+                format_args!("{}: output directory does not exist", dir.display()),
+                2,
+            );
+        }
+    }
+    let rays = match kernel::trace::read_rays(a.rays) {
+        Ok(r) => r,
+        Err(e) => return fail(e, 1),
+    };
+    let query = if a.any_hit {
+        Query::Any
+    } else {
+        Query::Closest
+    };
+    let mut first = FirstRay::default();
+    let start = Instant::now();
+    let file = match kernel::load::open(a.scene) {
+        Ok(f) => f,
+        Err(e) => return fail(e, 1),
+    };
+    first.map = start.elapsed();
+    let start = Instant::now();
+    let blob = match file.parse() {
+        Ok(b) => b,
+        Err(e) => return fail(e, 1),
+    };
+    first.validate = start.elapsed();
+    let start = Instant::now();
+    let accel = kernel::geometry::Accel::new(&blob);
+    if let Some(ray) = rays.first() {
+        std::hint::black_box(kernel::trace::trace_one(&accel, ray, query));
+        first.first_ray = Some(start.elapsed());
+    }
+    let traced = match kernel::trace::trace(&accel, &rays, query, a.threads.map(|n| n as usize)) {
+        Ok(t) => t,
+        Err(e) => return fail(e, 1),
+    };
+    if let Some(out) = a.out {
+        if let Err(e) = kernel::trace::write_hits(&traced.hits, out) {
+            return fail(e, 1);
+        }
+    }
+    println!("{}", traced.json());
+    if !a.quiet {
+        eprintln!(
+            "kernel trace: {} {} over {} triangles on {} thread{}; {}",
+            accel.name(),
+            if a.any_hit { "any-hit" } else { "closest-hit" },
+            blob.triangles.len(),
+            traced.threads,
+            if traced.threads == 1 { "" } else { "s" },
+            first.describe()
+        );
+    }
+    ExitCode::SUCCESS
 }
 
 fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
@@ -170,10 +279,29 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match (&cli.command, &cli.scene, &cli.output) {
         (Some(Command::Info { scene }), _, _) => info(scene),
+        (
+            Some(Command::Trace {
+                scene,
+                rays,
+                any_hit,
+                threads,
+                out,
+                quiet,
+            }),
+            _,
+            _,
+        ) => trace(&TraceArgs {
+            scene,
+            rays,
+            any_hit: *any_hit,
+            threads: *threads,
+            out: out.as_deref(),
+            quiet: *quiet,
+        }),
         (None, Some(scene), Some(output)) => render(&cli, scene, output),
         // clap enforces SCENE and -o without a subcommand.
         _ => fail(
-            "expected `kernel SCENE.bin -o OUT` or `kernel info SCENE.bin`",
+            "expected `kernel SCENE.bin -o OUT`, `kernel info SCENE.bin` or `kernel trace SCENE.bin --rays RAYS.bin`",
             2,
         ),
     }
@@ -209,6 +337,27 @@ mod tests {
         assert!(matches!(c.command, Some(Command::Info { .. })));
         assert!(Cli::try_parse_from(["kernel", "s.bin"]).is_err());
         assert!(Cli::try_parse_from(["kernel", "info"]).is_err());
+        let c = Cli::try_parse_from([
+            "kernel",
+            "trace",
+            "s.bin",
+            "--rays",
+            "r.bin",
+            "--any-hit",
+            "--threads",
+            "1",
+        ])
+        .unwrap();
+        assert!(matches!(
+            c.command,
+            Some(Command::Trace {
+                any_hit: true,
+                threads: Some(1),
+                out: None,
+                ..
+            })
+        ));
+        assert!(Cli::try_parse_from(["kernel", "trace", "s.bin"]).is_err());
         assert!(Cli::try_parse_from(["kernel", "s.bin", "-o", "o.png", "--threads", "0"]).is_err());
     }
 }

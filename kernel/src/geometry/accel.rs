@@ -4,9 +4,11 @@
 //! the compiler's binary BVH (depth-first nodes: the left child follows its
 //! parent, `index` is the right child; leaves hold `count` triangles from
 //! `index`). Both return the same closest hit: the smallest `t`, ties broken
-//! by the lowest triangle index. [`Accel`] picks one from the manifest; the
-//! renderers are generic over [`Intersector`] so that a wider BVH can slot in.
+//! by the lowest triangle index. [`Accel`] picks one from the blob (the
+//! 4-wide [`Bvh4Intersector`] when there is a `bvh4-nodes` section); the
+//! renderers are generic over [`Intersector`].
 
+use super::bvh4::Bvh4Intersector;
 use super::triangle::{intersect_sheared, ShearedRay, TriHit};
 use super::{gamma, Ray};
 use formats::{BvhNode, Triangle};
@@ -115,7 +117,9 @@ impl SlabRay {
     #[inline]
     fn enter(&self, node: &BvhNode, t_max: f32) -> Option<f32> {
         let mut t0 = 0.0f32;
-        let mut t1 = t_max;
+        // `t_max` is loosened too: a triangle hit at `t_max` may lie a few
+        // ulps before the entry distance of its box as computed here.
+        let mut t1 = t_max * (1.0 + 2.0 * gamma(3));
         for i in 0..3 {
             let mut near = (node.min[i] - self.o[i]) * self.inv_d[i];
             let mut far = (node.max[i] - self.o[i]) * self.inv_d[i];
@@ -198,7 +202,7 @@ impl Intersector for BvhIntersector<'_> {
                 while sp > 0 {
                     sp -= 1;
                     let (n, t_enter) = stack[sp];
-                    if t_enter <= limit {
+                    if t_enter <= limit * (1.0 + 2.0 * gamma(3)) {
                         next = Some(n as usize);
                         break;
                     }
@@ -256,12 +260,16 @@ impl Intersector for BvhIntersector<'_> {
 pub enum Accel<'a> {
     Linear(LinearIntersector<'a>),
     Bvh(BvhIntersector<'a>),
+    Bvh4(Bvh4Intersector<'a>),
 }
 
 impl<'a> Accel<'a> {
-    /// The BVH when the blob has one, else the linear intersector.
+    /// The 4-wide BVH when the blob has one, else the binary BVH when it
+    /// has one, else the linear intersector.
     pub fn new(blob: &formats::Blob<'a>) -> Accel<'a> {
-        if blob.bvh_nodes.is_empty() {
+        if !blob.bvh4_nodes.is_empty() {
+            Accel::Bvh4(Bvh4Intersector::new(blob.triangles, blob.bvh4_nodes))
+        } else if blob.bvh_nodes.is_empty() {
             Accel::Linear(LinearIntersector {
                 triangles: blob.triangles,
             })
@@ -273,11 +281,12 @@ impl<'a> Accel<'a> {
         }
     }
 
-    /// `linear` or `bvh`.
+    /// `linear`, `bvh` or `bvh4`.
     pub fn name(&self) -> &'static str {
         match self {
             Accel::Linear(_) => "linear",
             Accel::Bvh(_) => "bvh",
+            Accel::Bvh4(_) => "bvh4",
         }
     }
 }
@@ -287,6 +296,7 @@ impl Intersector for Accel<'_> {
         match self {
             Accel::Linear(i) => i.closest_hit(ray, t_max),
             Accel::Bvh(i) => i.closest_hit(ray, t_max),
+            Accel::Bvh4(i) => i.closest_hit(ray, t_max),
         }
     }
 
@@ -294,6 +304,7 @@ impl Intersector for Accel<'_> {
         match self {
             Accel::Linear(i) => i.any_hit(ray, t_max),
             Accel::Bvh(i) => i.any_hit(ray, t_max),
+            Accel::Bvh4(i) => i.any_hit(ray, t_max),
         }
     }
 }

@@ -124,30 +124,58 @@ pub fn intersect_sheared(
     if det == 0.0 {
         return None;
     }
-    // Scaled hit distance, compared against t_max without dividing.
+    // |z| before it is scaled to units of t, for the shear error below.
+    let max_z_world = Vec3::new(p0t.z, p1t.z, p2t.z).abs().max_element();
+    // Scaled hit distance, compared against t_max without dividing. The
+    // comparison is loosened by a few ulps here and made exact on `t`
+    // below: `t_scaled > t_max * det` can reject a triangle whose `t` is
+    // exactly `t_max` (`t_max * det` rounds), so a closest-hit query that
+    // has found `t` at one triangle would miss an exact duplicate of it
+    // and break the lowest-index tie rule in the BVH.
     p0t.z *= r.sz;
     p1t.z *= r.sz;
     p2t.z *= r.sz;
     let t_scaled = e0 * p0t.z + e1 * p1t.z + e2 * p2t.z;
-    if det < 0.0 && (t_scaled >= 0.0 || t_scaled < t_max * det) {
+    let loose = t_max * det * (1.0 + 4.0 * f32::EPSILON);
+    if det < 0.0 && (t_scaled >= 0.0 || t_scaled < loose) {
         return None;
     }
-    if det > 0.0 && (t_scaled <= 0.0 || t_scaled > t_max * det) {
+    if det > 0.0 && (t_scaled <= 0.0 || t_scaled > loose) {
         return None;
     }
     let inv_det = 1.0 / det;
     let b = [e0 * inv_det, e1 * inv_det, e2 * inv_det];
     let t = t_scaled * inv_det;
-    if !t.is_finite() {
+    if !t.is_finite() || t > t_max {
         return None;
     }
-    // Make sure t is conservatively greater than zero (pbrt-v4 §6.8.7).
+    // When every vertex lies strictly ahead of the origin along the ray's
+    // dominant axis, so does every point of the triangle, and t > 0 holds
+    // exactly: the signs of `p - o` (a rounded difference) and of its
+    // product with `sz` are exact, and t is a convex combination of the
+    // three. pbrt-v4's bound below is then not needed; it bounds the error
+    // by |z| instead of the spread of z, so for rays that meet a small
+    // triangle far away at a grazing angle it exceeds t and would reject a
+    // clear hit (rays at 1e-5 rad missed a floor they were aimed at).
+    if p0t.z > 0.0 && p1t.z > 0.0 && p2t.z > 0.0 {
+        return Some(TriHit { t, b });
+    }
+    // Otherwise (the triangle straddles the origin: a spawned ray near its
+    // own surface) make sure t is conservatively greater than zero (pbrt-v4
+    // §6.8.7).
     let max_zt = Vec3::new(p0t.z, p1t.z, p2t.z).abs().max_element();
     let delta_z = gamma(3) * max_zt;
     let max_xt = Vec3::new(p0t.x, p1t.x, p2t.x).abs().max_element();
     let max_yt = Vec3::new(p0t.y, p1t.y, p2t.y).abs().max_element();
-    let delta_x = gamma(5) * (max_xt + max_zt);
-    let delta_y = gamma(5) * (max_yt + max_zt);
+    // The shear `x + sx z` errs by about |sx z| <= |z| (|sx| <= 1), with z
+    // in world units like x. pbrt-v4 adds |z| after the scaling by 1/d_z,
+    // in units of t: the same for |d_z| = 1, but for unnormalised rays
+    // (shadow rays, rays to a target) it makes the bound 1/|d_z| times too
+    // large or too small. Too large rejected real hits of short rays
+    // (shadow rays at scale 1e-4 passed through walls: light leaks); too
+    // small under-counts the error of long ones.
+    let delta_x = gamma(5) * (max_xt + max_z_world);
+    let delta_y = gamma(5) * (max_yt + max_z_world);
     let delta_e = 2.0 * (gamma(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
     let max_e = Vec3::new(e0, e1, e2).abs().max_element();
     let delta_t =
@@ -290,6 +318,69 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A short unnormalised ray (a shadow ray at a small scale) hits a
+    /// triangle that straddles its origin: the conservative t bound adds
+    /// the shear error in world units, not in units of t (which made it
+    /// 1/|d| times too large, here 22 > t = 5).
+    #[test]
+    fn short_rays_hit_triangles_that_straddle_their_origin() {
+        // The plane x + z = 1e-5, tilted so that it spans both sides of the
+        // origin along the ray's axis.
+        let a = Vec3::new(-1e-4, -1e-4, 1.1e-4);
+        let b = Vec3::new(-1e-4, 1e-4, 1.1e-4);
+        let c = Vec3::new(1e-4, 0.0, -0.9e-4);
+        let ray = Ray::new(Vec3::ZERO, Vec3::new(2e-6, 0.0, 0.0));
+        let h = intersect_triangle(&ray, f32::INFINITY, a, b, c).expect("a clear hit");
+        assert!((h.t - 5.0).abs() < 1e-4, "{h:?}");
+    }
+
+    /// A ray that meets a small triangle far away at a grazing angle hits
+    /// it: every vertex is ahead of the origin, so t > 0 needs no bound.
+    #[test]
+    fn far_grazing_rays_hit_small_triangles() {
+        let (a, b, c) = (
+            Vec3::ZERO,
+            Vec3::new(1e-2, 0.0, 0.0),
+            Vec3::new(0.0, 1e-2, 0.0),
+        );
+        for angle in [1e-3f32, 1e-4, 1e-5, 1e-6] {
+            let target = Vec3::new(3e-3, 3e-3, 0.0);
+            let d = Vec3::new(angle.cos(), 0.0, -angle.sin());
+            let ray = Ray::new(target - 10.0 * d, d);
+            let h = intersect_triangle(&ray, f32::INFINITY, a, b, c)
+                .unwrap_or_else(|| panic!("a ray at {angle} rad misses"));
+            assert!((ray.at(h.t) - target).length() < 1e-2, "{angle}: {h:?}");
+        }
+    }
+
+    /// `t_max` is inclusive: a triangle hit at t is hit again with
+    /// `t_max = t` (what a closest-hit query does with an exact duplicate
+    /// of the triangle it has found, so that the lower index wins).
+    #[test]
+    fn t_max_equal_to_t_is_a_hit() {
+        let mut rng = Rng::new(3, 1);
+        let mut hits = 0;
+        for _ in 0..20_000 {
+            let p =
+                |rng: &mut Rng| Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0;
+            let (a, b, c) = (p(&mut rng), p(&mut rng), p(&mut rng));
+            let (u, v) = (rng.uniform(), rng.uniform());
+            let (u, v) = if u + v > 1.0 {
+                (1.0 - u, 1.0 - v)
+            } else {
+                (u, v)
+            };
+            let o = p(&mut rng) * 5.0;
+            let ray = Ray::new(o, a + u * (b - a) + v * (c - a) - o);
+            if let Some(h) = intersect_triangle(&ray, f32::INFINITY, a, b, c) {
+                hits += 1;
+                assert_eq!(intersect_triangle(&ray, h.t, a, b, c), Some(h), "{ray:?}");
+                assert_eq!(intersect_triangle(&ray, h.t * 0.999, a, b, c), None);
+            }
+        }
+        assert!(hits > 15_000, "{hits}");
     }
 
     /// Rays from inside a closed mesh always hit it.

@@ -1,0 +1,890 @@
+//! Traversal of the 4-wide BVH ([`formats::Bvh4Node`]) with SIMD child tests.
+//!
+//! A wide node holds the boxes of its four children SoA, so one pass of
+//! 4-lane arithmetic gives the four slab tests. The slab test is pbrt-v4's
+//! robust one: per axis the near and far planes are chosen once per ray by
+//! the sign of the inverse direction, far distances are scaled by
+//! `1 + 2 gamma(3)`, and a NaN (origin on a slab plane of an axis the ray
+//! does not move along) leaves the interval unchanged. Hit children are
+//! visited near to far.
+//!
+//! The child test has three implementations giving bit-identical results
+//! (same operations in the same order, `max`/`min` with the same NaN rule):
+//! a scalar loop (every target, the only one on aarch64), and SSE code on
+//! x86_64 compiled into the whole traversal either with SSE4.1 or with AVX2
+//! (VEX encoding) enabled, picked at run time by [`Simd::detect`].
+//!
+//! Results equal [`LinearIntersector`]'s: the smallest `t`, ties broken by
+//! the lowest triangle index. Because a nearer-first traversal can meet an
+//! equal-`t` triangle with a higher index first, the limit that culls boxes
+//! and triangles after a hit is loosened by a few ulps (`LOOSE`), so that a
+//! tied triangle with a lower index, in a box visited later, is still tested
+//! and then wins the `(t, index)` comparison.
+
+use super::accel::{Hit, Intersector, LinearIntersector};
+use super::triangle::{intersect_sheared, ShearedRay, TriHit};
+use super::{gamma, Ray};
+use formats::{Bvh4Node, Triangle};
+use glam::Vec3;
+
+/// Far slab distances are scaled by this so that rounding never culls a box
+/// the ray touches (pbrt-v4).
+const FAR_SCALE: f32 = 1.0 + 2.0 * gamma(3);
+/// After a hit at `t`, boxes entered beyond `t * LOOSE^2` and triangles
+/// beyond `t * LOOSE` are culled: a few ulps more than `t` so that exact
+/// ties are still found wherever they are in the tree.
+const LOOSE: f32 = 1.0 + 4.0 * gamma(3);
+/// Traversal stack entries. A wide level pushes at most 3, and a collapsed
+/// binary BVH is at most as deep as the binary one (whose traversal allows
+/// 64 levels). A deeper (crafted) BVH falls back to the linear test for
+/// that ray rather than failing.
+const STACK: usize = 96;
+
+/// Which implementation of the child-box test a [`Bvh4Intersector`] uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Simd {
+    /// Plain `f32` code, every target.
+    Scalar,
+    /// SSE child tests, traversal compiled with SSE4.1 (x86_64).
+    Sse41,
+    /// SSE child tests, traversal compiled with AVX2 (x86_64).
+    Avx2,
+}
+
+impl Simd {
+    /// The best implementation this CPU supports.
+    pub fn detect() -> Simd {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if is_x86_feature_detected!("avx2") {
+                return Simd::Avx2;
+            }
+            if is_x86_feature_detected!("sse4.1") {
+                return Simd::Sse41;
+            }
+        }
+        Simd::Scalar
+    }
+
+    /// Whether this CPU can run `self`.
+    pub fn is_available(self) -> bool {
+        match self {
+            Simd::Scalar => true,
+            #[cfg(target_arch = "x86_64")]
+            Simd::Sse41 => is_x86_feature_detected!("sse4.1"),
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// `scalar`, `sse4.1` or `avx2`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Simd::Scalar => "scalar",
+            Simd::Sse41 => "sse4.1",
+            Simd::Avx2 => "avx2",
+        }
+    }
+}
+
+/// Traverses a 4-wide BVH over the blob's triangles.
+#[derive(Clone, Copy, Debug)]
+pub struct Bvh4Intersector<'a> {
+    pub triangles: &'a [Triangle],
+    pub nodes: &'a [Bvh4Node],
+    simd: Simd,
+}
+
+impl<'a> Bvh4Intersector<'a> {
+    /// With the best child test this CPU supports. `nodes` must be valid
+    /// for `triangles` (as `formats::Blob::parse` checks them); an empty
+    /// `nodes` hits nothing.
+    pub fn new(triangles: &'a [Triangle], nodes: &'a [Bvh4Node]) -> Bvh4Intersector<'a> {
+        Bvh4Intersector {
+            triangles,
+            nodes,
+            simd: Simd::detect(),
+        }
+    }
+
+    /// With the given child test, if this CPU supports it.
+    pub fn with_simd(
+        triangles: &'a [Triangle],
+        nodes: &'a [Bvh4Node],
+        simd: Simd,
+    ) -> Option<Bvh4Intersector<'a>> {
+        simd.is_available().then_some(Bvh4Intersector {
+            triangles,
+            nodes,
+            simd,
+        })
+    }
+
+    /// The child test in use.
+    pub fn simd(&self) -> Simd {
+        self.simd
+    }
+
+    fn linear(&self) -> LinearIntersector<'a> {
+        LinearIntersector {
+            triangles: self.triangles,
+        }
+    }
+}
+
+impl Intersector for Bvh4Intersector<'_> {
+    fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        #[cfg(target_arch = "x86_64")]
+        match self.simd {
+            // Safety: `simd` is `Sse41` only if the CPU has SSE4.1
+            // (`Simd::detect` or `Simd::is_available` at construction).
+            Simd::Sse41 => return unsafe { x86::closest_sse41(self, ray, t_max) },
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            Simd::Avx2 => return unsafe { x86::closest_avx2(self, ray, t_max) },
+            Simd::Scalar => {}
+        }
+        closest::<Scalar>(self, ray, t_max)
+    }
+
+    fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        match self.simd {
+            // Safety: `simd` is `Sse41` only if the CPU has SSE4.1.
+            Simd::Sse41 => return unsafe { x86::any_sse41(self, ray, t_max) },
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            Simd::Avx2 => return unsafe { x86::any_avx2(self, ray, t_max) },
+            Simd::Scalar => {}
+        }
+        any::<Scalar>(self, ray, t_max)
+    }
+}
+
+/// A ray prepared for slab tests against a node seen as `[f32; 32]`
+/// (`min_x` at 0, `min_y` at 4, `min_z` at 8, `max_x` at 12, ...).
+#[derive(Clone, Copy, Debug)]
+pub struct SlabRay4 {
+    o: [f32; 3],
+    inv_d: [f32; 3],
+    /// Offset of the near and far plane arrays of each axis: `min` when
+    /// the inverse direction is positive (or +0's +inf), `max` otherwise.
+    near: [usize; 3],
+    far: [usize; 3],
+}
+
+impl SlabRay4 {
+    pub fn new(ray: &Ray) -> SlabRay4 {
+        let inv_d = ray.d.recip().to_array();
+        let near =
+            std::array::from_fn(|a| 4 * a + if inv_d[a].is_sign_negative() { 12 } else { 0 });
+        let far = std::array::from_fn(|a| 4 * a + if inv_d[a].is_sign_negative() { 0 } else { 12 });
+        SlabRay4 {
+            o: ray.o.to_array(),
+            inv_d,
+            near,
+            far,
+        }
+    }
+}
+
+/// The four child-box tests of a node: bit `i` of the mask is set when the
+/// ray enters child `i`'s box within `[0, limit]`, and `t[i]` is the entry
+/// distance (meaningful only for set bits).
+pub trait ChildBoxes {
+    fn test(node: &Bvh4Node, ray: &SlabRay4, limit: f32) -> (u32, [f32; 4]);
+}
+
+/// The plain `f32` child test.
+pub struct Scalar;
+
+impl ChildBoxes for Scalar {
+    #[inline(always)]
+    fn test(node: &Bvh4Node, r: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
+        let p: &[f32; 32] = bytemuck::cast_ref(node);
+        let mut mask = 0;
+        let mut t = [0.0f32; 4];
+        for (i, ti) in t.iter_mut().enumerate() {
+            let mut t0 = 0.0f32;
+            let mut t1 = limit;
+            for a in 0..3 {
+                let near = (p[r.near[a] + i] - r.o[a]) * r.inv_d[a];
+                let far = (p[r.far[a] + i] - r.o[a]) * r.inv_d[a] * FAR_SCALE;
+                // As `maxps`/`minps`: the second operand when either is NaN.
+                t0 = if near > t0 { near } else { t0 };
+                t1 = if far < t1 { far } else { t1 };
+            }
+            *ti = t0;
+            mask |= ((t0 <= t1) as u32) << i;
+        }
+        (mask, t)
+    }
+}
+
+/// The SSE child test (SSE2 instructions only; the variants differ in what
+/// the surrounding traversal is compiled with).
+#[cfg(target_arch = "x86_64")]
+pub struct Sse;
+
+#[cfg(target_arch = "x86_64")]
+impl ChildBoxes for Sse {
+    #[inline(always)]
+    fn test(node: &Bvh4Node, r: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
+        use std::arch::x86_64::*;
+        let p: &[f32; 32] = bytemuck::cast_ref(node);
+        let mut t = [0.0f32; 4];
+        // Safety: SSE and SSE2 are part of the x86_64 baseline, so these
+        // intrinsics run on every x86_64 CPU; each load reads a 4-float
+        // slice of `p` and the store writes the 4 floats of `t` (`loadu` /
+        // `storeu` need no alignment).
+        let mask = unsafe {
+            let load = |at: usize| _mm_loadu_ps(p[at..at + 4].as_ptr());
+            let scale = _mm_set1_ps(FAR_SCALE);
+            let mut t0 = _mm_setzero_ps();
+            let mut t1 = _mm_set1_ps(limit);
+            for a in 0..3 {
+                let o = _mm_set1_ps(r.o[a]);
+                let inv = _mm_set1_ps(r.inv_d[a]);
+                let near = _mm_mul_ps(_mm_sub_ps(load(r.near[a]), o), inv);
+                let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(load(r.far[a]), o), inv), scale);
+                // maxps/minps return the second operand when either is
+                // NaN, so a NaN distance leaves the interval unchanged.
+                t0 = _mm_max_ps(near, t0);
+                t1 = _mm_min_ps(far, t1);
+            }
+            _mm_storeu_ps(t.as_mut_ptr(), t0);
+            _mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32
+        };
+        (mask, t)
+    }
+}
+
+/// Entry points compiled with SSE4.1 or AVX2 enabled.
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::*;
+
+    /// # Safety
+    /// The CPU must support SSE4.1.
+    #[target_feature(enable = "sse4.1")]
+    pub(super) unsafe fn closest_sse41(b: &Bvh4Intersector, ray: &Ray, t_max: f32) -> Option<Hit> {
+        closest::<Sse>(b, ray, t_max)
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn closest_avx2(b: &Bvh4Intersector, ray: &Ray, t_max: f32) -> Option<Hit> {
+        closest::<Sse>(b, ray, t_max)
+    }
+
+    /// # Safety
+    /// The CPU must support SSE4.1.
+    #[target_feature(enable = "sse4.1")]
+    pub(super) unsafe fn any_sse41(b: &Bvh4Intersector, ray: &Ray, t_max: f32) -> bool {
+        any::<Sse>(b, ray, t_max)
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn any_avx2(b: &Bvh4Intersector, ray: &Ray, t_max: f32) -> bool {
+        any::<Sse>(b, ray, t_max)
+    }
+}
+
+#[inline(always)]
+fn test_triangle(ray: &ShearedRay, t_max: f32, tri: &Triangle) -> Option<TriHit> {
+    let [a, b, c] = tri.v.map(Vec3::from_array);
+    intersect_sheared(ray, t_max, a, b, c)
+}
+
+/// A child still to visit: a node (`count == 0`) or a leaf, and the
+/// distance at which the ray enters its box.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    child: u32,
+    count: u32,
+    t: f32,
+}
+
+const ROOT: Entry = Entry {
+    child: 0,
+    count: 0,
+    t: 0.0,
+};
+
+#[inline(always)]
+fn closest<B: ChildBoxes>(bvh: &Bvh4Intersector, ray: &Ray, t_max: f32) -> Option<Hit> {
+    let nodes = bvh.nodes;
+    let sheared = ShearedRay::new(ray)?;
+    if nodes.is_empty() {
+        return None;
+    }
+    let slab = SlabRay4::new(ray);
+    let mut best: Option<Hit> = None;
+    // Triangles are tested against `tri_limit` (exactly `t_max` until the
+    // first hit, as the linear intersector does), boxes against `cull`.
+    let mut tri_limit = t_max;
+    let mut cull = t_max * LOOSE;
+    let mut stack = [ROOT; STACK];
+    let mut sp = 0usize;
+    let mut cur = ROOT;
+    loop {
+        if cur.count > 0 {
+            let first = cur.child as usize;
+            let tris = &bvh.triangles[first..first + cur.count as usize];
+            for (i, tri) in (first as u32..).zip(tris) {
+                if let Some(h) = test_triangle(&sheared, tri_limit, tri) {
+                    if best.is_none_or(|b| h.t < b.t || (h.t == b.t && i < b.tri)) {
+                        best = Some(Hit {
+                            t: h.t,
+                            b: h.b,
+                            tri: i,
+                        });
+                        tri_limit = t_max.min(h.t * LOOSE);
+                        cull = tri_limit * LOOSE;
+                    }
+                }
+            }
+        } else {
+            let node = &nodes[cur.child as usize];
+            let (mut mask, t) = B::test(node, &slab, cull);
+            // Hit children sorted near to far (stable: slot order on ties).
+            let mut hits = [ROOT; 4];
+            let mut n = 0;
+            while mask != 0 {
+                let s = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if node.is_empty_slot(s) {
+                    continue;
+                }
+                let e = Entry {
+                    child: node.child[s],
+                    count: node.count[s],
+                    t: t[s],
+                };
+                let mut j = n;
+                while j > 0 && hits[j - 1].t > e.t {
+                    hits[j] = hits[j - 1];
+                    j -= 1;
+                }
+                hits[j] = e;
+                n += 1;
+            }
+            if n > 0 {
+                if sp + n - 1 > STACK {
+                    return bvh.linear().closest_hit(ray, t_max);
+                }
+                for &e in hits[1..n].iter().rev() {
+                    stack[sp] = e;
+                    sp += 1;
+                }
+                cur = hits[0];
+                continue;
+            }
+        }
+        loop {
+            if sp == 0 {
+                return best;
+            }
+            sp -= 1;
+            if stack[sp].t <= cull {
+                cur = stack[sp];
+                break;
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn any<B: ChildBoxes>(bvh: &Bvh4Intersector, ray: &Ray, t_max: f32) -> bool {
+    let nodes = bvh.nodes;
+    let Some(sheared) = ShearedRay::new(ray) else {
+        return false;
+    };
+    if nodes.is_empty() {
+        return false;
+    }
+    let slab = SlabRay4::new(ray);
+    let cull = t_max * LOOSE;
+    let mut stack = [0u32; STACK];
+    let mut sp = 0usize;
+    let mut cur = 0u32;
+    loop {
+        let node = &nodes[cur as usize];
+        let (mut mask, _) = B::test(node, &slab, cull);
+        while mask != 0 {
+            let s = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let (child, count) = (node.child[s], node.count[s]);
+            if count > 0 {
+                // Leaves at once: a shadow ray stops at its first hit.
+                let first = child as usize;
+                let tris = &bvh.triangles[first..first + count as usize];
+                if tris
+                    .iter()
+                    .any(|tri| test_triangle(&sheared, t_max, tri).is_some())
+                {
+                    return true;
+                }
+            } else if !node.is_empty_slot(s) {
+                if sp == STACK {
+                    return bvh.linear().any_hit(ray, t_max);
+                }
+                stack[sp] = child;
+                sp += 1;
+            }
+        }
+        if sp == 0 {
+            return false;
+        }
+        sp -= 1;
+        cur = stack[sp];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+    use crate::testutil::{build_bvh, SceneBuilder};
+    use formats::{AlignedBuf, Blob, BlobWriter, BvhNode, SectionKind, BVH4_EMPTY};
+    use scenec::accel_wide::collapse4;
+
+    /// Every child test this CPU can run.
+    fn all_simd() -> Vec<Simd> {
+        [Simd::Scalar, Simd::Sse41, Simd::Avx2]
+            .into_iter()
+            .filter(|s| s.is_available())
+            .collect()
+    }
+
+    fn v3(rng: &mut Rng) -> Vec3 {
+        Vec3::new(rng.uniform(), rng.uniform(), rng.uniform())
+    }
+
+    fn random_soup(rng: &mut Rng, n: usize) -> Vec<Triangle> {
+        (0..n)
+            .map(|_| {
+                let c = v3(rng) * 10.0;
+                Triangle {
+                    v: std::array::from_fn(|_| (c + v3(rng) - 0.5).to_array()),
+                }
+            })
+            .collect()
+    }
+
+    /// `build_bvh`'s one-triangle leaves merged into leaves of up to `leaf`
+    /// triangles (a subtree's triangles are contiguous in depth-first order).
+    fn merge_leaves(nodes: &[BvhNode], leaf: u32) -> Vec<BvhNode> {
+        fn size(nodes: &[BvhNode], i: usize) -> (u32, u32) {
+            // (first triangle, triangle count) of the subtree at i.
+            let n = &nodes[i];
+            if n.count > 0 {
+                return (n.index, n.count);
+            }
+            let (first, a) = size(nodes, i + 1);
+            let (_, b) = size(nodes, n.index as usize);
+            (first, a + b)
+        }
+        fn go(nodes: &[BvhNode], i: usize, leaf: u32, out: &mut Vec<BvhNode>) -> u32 {
+            let me = out.len();
+            let n = nodes[i];
+            let (first, count) = size(nodes, i);
+            out.push(n);
+            if n.count > 0 || count <= leaf {
+                out[me].index = first;
+                out[me].count = count;
+            } else {
+                go(nodes, i + 1, leaf, out);
+                let r = go(nodes, n.index as usize, leaf, out);
+                out[me].index = r;
+            }
+            me as u32
+        }
+        let mut out = vec![];
+        if !nodes.is_empty() {
+            go(nodes, 0, leaf, &mut out);
+        }
+        out
+    }
+
+    /// A random ray around the soup and a t_max (often infinite).
+    fn random_ray(rng: &mut Rng) -> (Ray, f32) {
+        let o = v3(rng) * 14.0 - 2.0;
+        let d = v3(rng) - 0.5;
+        let t_max = if rng.uniform() < 0.3 {
+            rng.uniform() * 10.0
+        } else {
+            f32::INFINITY
+        };
+        (Ray::new(o, d), t_max)
+    }
+
+    /// Checks every child test against the linear intersector on `rays`;
+    /// returns how many hit.
+    fn agree(tris: &[Triangle], wide: &[Bvh4Node], rays: &[(Ray, f32)]) -> usize {
+        let lin = LinearIntersector { triangles: tris };
+        let mut hits = 0;
+        for simd in all_simd() {
+            let bvh = Bvh4Intersector::with_simd(tris, wide, simd).unwrap();
+            hits = 0;
+            for (ray, t_max) in rays {
+                let a = lin.closest_hit(ray, *t_max);
+                let b = bvh.closest_hit(ray, *t_max);
+                assert_eq!(a, b, "{} ray {ray:?} t_max {t_max}", simd.name());
+                assert_eq!(
+                    lin.any_hit(ray, *t_max),
+                    bvh.any_hit(ray, *t_max),
+                    "{} any-hit ray {ray:?} t_max {t_max}",
+                    simd.name()
+                );
+                hits += a.is_some() as usize;
+            }
+        }
+        hits
+    }
+
+    #[test]
+    fn agrees_with_linear_on_random_soups() {
+        let mut rng = Rng::new(3, 4);
+        for (n, leaf) in [(1, 1), (2, 1), (5, 1), (300, 1), (300, 4), (700, 3)] {
+            let (tris, nodes) = build_bvh(&random_soup(&mut rng, n));
+            let wide = collapse4(&merge_leaves(&nodes, leaf));
+            let rays: Vec<_> = (0..3000).map(|_| random_ray(&mut rng)).collect();
+            let hits = agree(&tris, &wide, &rays);
+            assert!(
+                n < 100 || hits > 100,
+                "only {hits} hits: the test is too weak"
+            );
+        }
+    }
+
+    #[test]
+    fn ties_on_duplicated_triangles_go_to_the_lowest_index() {
+        let mut rng = Rng::new(5, 6);
+        // Each triangle three times, at scattered positions, so that the
+        // copies land in different leaves and subtrees.
+        let base = random_soup(&mut rng, 200);
+        let mut tris: Vec<Triangle> = base.iter().chain(&base).chain(&base).copied().collect();
+        for i in (1..tris.len()).rev() {
+            tris.swap(i, rng.next_u32() as usize % (i + 1));
+        }
+        // Plus axis-aligned coincident quads: entry distances equal to hit
+        // distances on a box face.
+        let quad = |z: f32, dx: f32| {
+            [
+                Triangle {
+                    v: [[dx, 0.0, z], [dx + 4.0, 0.0, z], [dx, 4.0, z]],
+                },
+                Triangle {
+                    v: [[dx + 4.0, 0.0, z], [dx + 4.0, 4.0, z], [dx, 4.0, z]],
+                },
+            ]
+        };
+        for dx in [0.0, 2.0, 0.0, 1.0] {
+            tris.extend(quad(5.0, dx));
+        }
+        let (tris, nodes) = build_bvh(&tris);
+        for leaf in [1, 2, 4] {
+            let wide = collapse4(&merge_leaves(&nodes, leaf));
+            let mut rays: Vec<_> = (0..3000).map(|_| random_ray(&mut rng)).collect();
+            for _ in 0..1000 {
+                let o = Vec3::new(rng.uniform() * 6.0, rng.uniform() * 4.0, 9.0);
+                let d = Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, -1.0);
+                rays.push((Ray::new(o, d), f32::INFINITY));
+                // Straight down the z axis too: the entry distance is exact.
+                rays.push((Ray::new(o, Vec3::NEG_Z), f32::INFINITY));
+            }
+            let hits = agree(&tris, &wide, &rays);
+            assert!(hits > 1500, "{hits}");
+        }
+    }
+
+    #[test]
+    fn rays_grazing_box_faces_are_not_lost() {
+        // Unit cubes' faces, each face its own leaf: every BVH box is flat
+        // or has faces in the planes x, y, z = 0, 1, 2.
+        let mut tris = vec![];
+        for (cx, cy) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)] {
+            let p = |x: f32, y: f32, z: f32| [cx + x, cy + y, z];
+            for z in [0.0, 1.0] {
+                tris.push(Triangle {
+                    v: [p(0.0, 0.0, z), p(1.0, 0.0, z), p(0.0, 1.0, z)],
+                });
+                tris.push(Triangle {
+                    v: [p(1.0, 0.0, z), p(1.0, 1.0, z), p(0.0, 1.0, z)],
+                });
+            }
+            for x in [0.0, 1.0] {
+                tris.push(Triangle {
+                    v: [p(x, 0.0, 0.0), p(x, 1.0, 0.0), p(x, 0.0, 1.0)],
+                });
+                tris.push(Triangle {
+                    v: [p(x, 1.0, 0.0), p(x, 1.0, 1.0), p(x, 0.0, 1.0)],
+                });
+            }
+        }
+        let (tris, nodes) = build_bvh(&tris);
+        let wide = collapse4(&nodes);
+        let lin = LinearIntersector { triangles: &tris };
+        let mut rays = vec![];
+        let grid = [-0.5, 0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5];
+        let dirs = [
+            Vec3::X,
+            Vec3::NEG_X,
+            Vec3::Y,
+            Vec3::NEG_Y,
+            Vec3::Z,
+            Vec3::NEG_Z,
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, -1.0, 1.0),
+            Vec3::new(1.0, 0.0, 1e-30),
+        ];
+        for &a in &grid {
+            for &b in &grid {
+                for &c in &[-1.0, 0.0, 0.5, 1.0, 3.0] {
+                    for d in dirs {
+                        // Origins on the slab planes, moving within them.
+                        rays.push((Ray::new(Vec3::new(a, b, c), d), f32::INFINITY));
+                        rays.push((Ray::new(Vec3::new(c, a, b), d), f32::INFINITY));
+                    }
+                }
+            }
+        }
+        let hits = agree(&tris, &wide, &rays);
+        assert!(hits > rays.len() / 6, "{hits} of {}", rays.len());
+        // Rays from anywhere aimed at points on the edges of the (flat) face
+        // triangles: there the entry and exit distances of the flat boxes
+        // are equal, and only the far scaling keeps rounding from culling.
+        let mut rng = Rng::new(13, 14);
+        let mut rays = vec![];
+        for _ in 0..20000 {
+            let t = &tris[rng.next_u32() as usize % tris.len()];
+            let e = rng.next_u32() as usize % 3;
+            let (a, b) = (Vec3::from(t.v[e]), Vec3::from(t.v[(e + 1) % 3]));
+            let target = a + (b - a) * rng.uniform();
+            let o = v3(&mut rng) * 8.0 - 3.0;
+            rays.push((Ray::new(o, target - o), f32::INFINITY));
+        }
+        let hits = agree(&tris, &wide, &rays);
+        assert!(hits > rays.len() / 2, "{hits} of {}", rays.len());
+        // A ray along the top face plane z = 1 hits the wall x = 1 at its edge.
+        let ray = Ray::new(Vec3::new(-1.0, 0.5, 1.0), Vec3::X);
+        assert!(lin.closest_hit(&ray, f32::INFINITY).is_some());
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn simd_child_test_equals_scalar_bit_for_bit() {
+        // The SSE test needs only the x86_64 baseline; the whole traversal
+        // in each variant is compared with the linear intersector above.
+        let mut rng = Rng::new(7, 8);
+        let pick = |rng: &mut Rng, xs: &[f32]| xs[rng.next_u32() as usize % xs.len()];
+        let special = [0.0, -0.0, 1.0, -1.0, 0.5, 2.0];
+        for k in 0..20000 {
+            let mut node = Bvh4Node::EMPTY;
+            for s in 0..4 {
+                if rng.uniform() < 0.15 {
+                    continue; // empty slot
+                }
+                let mut lo = [0.0; 3];
+                let mut hi = [0.0; 3];
+                for a in 0..3 {
+                    let x = if rng.uniform() < 0.3 {
+                        pick(&mut rng, &special)
+                    } else {
+                        rng.uniform() * 4.0 - 2.0
+                    };
+                    let w = if rng.uniform() < 0.2 {
+                        0.0
+                    } else {
+                        rng.uniform()
+                    };
+                    lo[a] = x;
+                    hi[a] = x + w;
+                }
+                node.set_slot_box(s, lo, hi);
+                node.child[s] = s as u32;
+            }
+            let comp = |rng: &mut Rng| {
+                if rng.uniform() < 0.25 {
+                    pick(rng, &special)
+                } else {
+                    rng.uniform() * 6.0 - 3.0
+                }
+            };
+            let o = Vec3::new(comp(&mut rng), comp(&mut rng), comp(&mut rng));
+            let d = Vec3::new(comp(&mut rng), comp(&mut rng), comp(&mut rng));
+            let ray = SlabRay4::new(&Ray::new(o, d));
+            let limit = match k % 4 {
+                0 => f32::INFINITY,
+                1 => 0.0,
+                _ => rng.uniform() * 3.0,
+            };
+            let (m0, t0) = Scalar::test(&node, &ray, limit);
+            let (m1, t1) = Sse::test(&node, &ray, limit);
+            assert_eq!(m0, m1, "{node:?} {ray:?} {limit}");
+            for s in (0..4).filter(|s| m0 >> s & 1 == 1) {
+                assert_eq!(t0[s].to_bits(), t1[s].to_bits());
+            }
+            // Empty slots are never entered.
+            for s in (0..4).filter(|&s| node.child[s] == BVH4_EMPTY) {
+                assert_eq!(m0 >> s & 1, 0);
+            }
+        }
+    }
+
+    /// A blob of `b` with the binary BVH collapsed into a Bvh4Nodes
+    /// section, after `edit` has changed the wide nodes.
+    fn with_bvh4(b: &SceneBuilder, edit: impl FnOnce(&mut Vec<Bvh4Node>)) -> Vec<u8> {
+        let bytes = b.finish();
+        let buf = AlignedBuf::new(&bytes);
+        let blob = Blob::parse(buf.as_bytes()).unwrap();
+        let mut wide = collapse4(blob.bvh_nodes);
+        edit(&mut wide);
+        let mut w = BlobWriter::new();
+        w.manifest(&blob.manifest);
+        w.pod(SectionKind::Triangles, blob.triangles);
+        w.pod(SectionKind::Shading, blob.shading);
+        w.pod(SectionKind::TriInfo, blob.tri_info);
+        w.pod(SectionKind::BvhNodes, blob.bvh_nodes);
+        w.pod(SectionKind::Bvh4Nodes, &wide);
+        w.finish(blob.features, blob.header.content_hash)
+    }
+
+    fn scene(n: usize) -> SceneBuilder {
+        let mut rng = Rng::new(9, 10);
+        let mut b = SceneBuilder::new();
+        b.bvh = true;
+        for t in random_soup(&mut rng, n) {
+            b.triangle(t.v.map(Vec3::from_array), 0, formats::NO_LIGHT);
+        }
+        b
+    }
+
+    #[test]
+    fn accel_uses_the_bvh4_section() {
+        let b = scene(200);
+        let bytes = with_bvh4(&b, |_| {});
+        let buf = AlignedBuf::new(&bytes);
+        let blob = Blob::parse(buf.as_bytes()).unwrap();
+        assert!(blob.bvh4_nodes.len() > 1);
+        let accel = crate::geometry::Accel::new(&blob);
+        assert_eq!(accel.name(), "bvh4");
+        let lin = LinearIntersector {
+            triangles: blob.triangles,
+        };
+        let mut rng = Rng::new(11, 12);
+        for _ in 0..500 {
+            let (ray, t_max) = random_ray(&mut rng);
+            assert_eq!(accel.closest_hit(&ray, t_max), lin.closest_hit(&ray, t_max));
+            assert_eq!(accel.any_hit(&ray, t_max), lin.any_hit(&ray, t_max));
+        }
+    }
+
+    #[test]
+    fn invalid_bvh4_sections_are_rejected() {
+        let b = scene(50);
+        let parse = |bytes: Vec<u8>| {
+            let buf = AlignedBuf::new(&bytes);
+            Blob::parse(buf.as_bytes())
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        };
+        // Index of a node with an interior child, and that slot.
+        let interior = |w: &Vec<Bvh4Node>| {
+            (0..w.len())
+                .flat_map(|i| (0..4).map(move |s| (i, s)))
+                .find(|&(i, s)| !w[i].is_empty_slot(s) && w[i].count[s] == 0)
+                .unwrap()
+        };
+        let leaf = |w: &Vec<Bvh4Node>| {
+            (0..w.len())
+                .flat_map(|i| (0..4).map(move |s| (i, s)))
+                .find(|&(i, s)| w[i].count[s] > 0)
+                .unwrap()
+        };
+        type Edit = Box<dyn Fn(&mut Vec<Bvh4Node>)>;
+        let cases: Vec<(&str, Edit)> = vec![
+            (
+                "child before its parent",
+                Box::new(move |w| {
+                    let (i, s) = interior(w);
+                    w[i].child[s] = i as u32;
+                }),
+            ),
+            (
+                "child out of range",
+                Box::new(move |w| {
+                    let (i, s) = interior(w);
+                    w[i].child[s] = w.len() as u32;
+                }),
+            ),
+            (
+                "leaf past the triangles",
+                Box::new(move |w| {
+                    let (i, s) = leaf(w);
+                    w[i].count[s] = u32::MAX;
+                }),
+            ),
+            (
+                "leaf overlapping another",
+                Box::new(move |w| {
+                    let (i, s) = leaf(w);
+                    w[i].child[s] = if w[i].child[s] == 0 { 1 } else { 0 };
+                }),
+            ),
+            (
+                "non-finite box",
+                Box::new(move |w| {
+                    let (i, s) = leaf(w);
+                    w[i].max_y[s] = f32::NAN;
+                }),
+            ),
+            (
+                "node without a parent",
+                Box::new(move |w| w.push(Bvh4Node::EMPTY)),
+            ),
+            (
+                "triangle in no leaf",
+                Box::new(move |w| {
+                    let (i, s) = leaf(w);
+                    w[i].child[s] = BVH4_EMPTY;
+                    w[i].count[s] = 0;
+                }),
+            ),
+        ];
+        assert_eq!(parse(with_bvh4(&b, |_| {})), Ok(()));
+        for (what, edit) in cases {
+            let r = parse(with_bvh4(&b, |w| edit(w)));
+            assert!(
+                r.as_ref().is_err_and(|e| e.contains("BVH4")),
+                "{what}: {r:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn probe_binary_ties() {
+        let mut rng = Rng::new(5, 6);
+        let base = random_soup(&mut rng, 200);
+        let mut tris: Vec<Triangle> = base.iter().chain(&base).chain(&base).copied().collect();
+        for i in (1..tris.len()).rev() {
+            tris.swap(i, rng.next_u32() as usize % (i + 1));
+        }
+        let (tris, nodes) = build_bvh(&tris);
+        let lin = LinearIntersector { triangles: &tris };
+        let bin = crate::geometry::BvhIntersector { triangles: &tris, nodes: &nodes };
+        let mut bad = 0;
+        let mut hits = 0;
+        for _ in 0..20000 {
+            let (ray, t) = random_ray(&mut rng);
+            let a = lin.closest_hit(&ray, t);
+            hits += a.is_some() as u32;
+            if a != bin.closest_hit(&ray, t) { bad += 1; }
+        }
+        panic!("binary mismatches {bad} of {hits} hits");
+    }
+}
