@@ -191,16 +191,16 @@ for r in recs:
 
 def mr(key):
     v = runs.get(key)
-    return (med(x["mrays_per_s"] for x in v), med(x["seconds"] for x in v), v[0]["hits"], len(v)) if v else None
+    return (med(x["mrays_per_s"] for x in v), med(x["seconds"] for x in v), v[0]["hits"], max(x["mrays_per_s"] for x in v)) if v else None
 
 rays = next(iter(runs.values()))[0]["rays"]
 print(f"\nkiln intersector: {', '.join(sorted(accels))}")
 print(f"\n{rays} rays; medians of {len(next(iter(runs.values())))} runs\n")
-print("| tracer | query | threads | Mrays/s | seconds | hits |")
-print("|---|---|---|---|---|---|")
+print("| tracer | query | threads | Mrays/s | seconds | best Mrays/s | hits |")
+print("|---|---|---|---|---|---|---|")
 for key in sorted(runs, key=lambda k: (k[1], k[0] != "kiln", k[0], k[2])):
-    m, s, h, n = mr(key)
-    print(f"| {key[0]} | {key[1]} | {key[2]} | {m:.2f} | {s:.3f} | {h} |")
+    m, s, h, best = mr(key)
+    print(f"| {key[0]} | {key[1]} | {key[2]} | {m:.2f} | {s:.3f} | {best:.2f} | {h} |")
 
 print("\n| ratio | closest | any |")
 print("|---|---|---|")

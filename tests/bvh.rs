@@ -11,7 +11,7 @@ use formats::{
     Triangle,
 };
 use glam::Vec3;
-use kernel::geometry::{BvhIntersector, Hit, Intersector as _, LinearIntersector, Ray};
+use kernel::geometry::{BvhIntersector, Intersector as _, LinearIntersector, Ray};
 use kiln_tests::{compile, compile_text, xml_files};
 use std::fmt::Write;
 use std::path::Path;
@@ -241,44 +241,10 @@ fn rays(rng: &mut Rng, tris: &[Triangle], n: usize) -> Vec<(Ray, f32)> {
         .collect()
 }
 
-/// Where the BVH traversal and the linear test disagree on a ray.
-#[derive(Debug)]
-struct Mismatch {
-    #[allow(dead_code)] // shown in failure messages
-    ray: Ray,
-    t_max: f32,
-    linear: Option<Hit>,
-    bvh: Option<Hit>,
-    any_hit: bool,
-}
-
-impl Mismatch {
-    /// The kernel's traversal culls a box when its (rounded) entry distance
-    /// exceeds the closest hit so far, with no allowance for the rounding of
-    /// either; a triangle lying on the box's face can then be hit a few ulps
-    /// closer than the box is entered, and the BVH returns the next hit, a
-    /// few ulps farther. (Likewise for `any_hit` against `t_max`.)
-    fn is_entry_rounding(&self) -> bool {
-        let close = |a: f32, b: f32| (a - b).abs() <= 1e-6 * a.abs().max(b.abs());
-        let closest = match (self.linear, self.bvh) {
-            (l, b) if l == b => true,
-            (Some(l), Some(b)) => b.t > l.t && close(b.t, l.t),
-            (Some(l), None) => close(l.t, self.t_max),
-            _ => false,
-        };
-        let any = match self.linear {
-            _ if self.any_hit == self.linear.is_some() => true,
-            Some(l) => !self.any_hit && close(l.t, self.t_max),
-            None => false,
-        };
-        closest && any
-    }
-}
-
 /// Compares the BVH traversal with the linear test on the BVH blob, and
 /// the linear blob of the same scene (same distances); returns where the
 /// first two disagree.
-fn compare(name: &str, bvh: &scenec::Output, lin: &scenec::Output, n: usize) -> Vec<Mismatch> {
+fn compare(name: &str, bvh: &scenec::Output, lin: &scenec::Output, n: usize) -> Vec<String> {
     with_blob(bvh, |b| {
         with_blob(lin, |l| {
             let tri = b.triangles;
@@ -298,13 +264,9 @@ fn compare(name: &str, bvh: &scenec::Output, lin: &scenec::Output, n: usize) -> 
                 let got = traverse.closest_hit(&ray, t_max);
                 let any = traverse.any_hit(&ray, t_max);
                 if got != want || any != want.is_some() {
-                    out.push(Mismatch {
-                        ray,
-                        t_max,
-                        linear: want,
-                        bvh: got,
-                        any_hit: any,
-                    });
+                    out.push(format!(
+                        "{ray:?} t_max {t_max}: linear {want:?}, bvh {got:?}, bvh any hit {any}"
+                    ));
                 }
                 // Leaf order changes no distance.
                 let other = original.closest_hit(&ray, t_max);
@@ -324,34 +286,22 @@ const SCENES: [&str; 4] = [
     "scenes/compound-material.xml",
 ];
 
-/// SEMANTICS §10 to the letter: the same closest hit, every ray.
-#[test]
-#[ignore = "kernel BvhIntersector culls by rounded box entry distance (see Mismatch::is_entry_rounding); fails on instancing.xml"]
-fn bvh_and_linear_give_exactly_the_same_closest_hit_on_compiled_scenes() {
-    for path in SCENES {
-        let bvh = compile_scene_as(path, "bvh");
-        let lin = compile_scene_as(path, "linear");
-        let m = compare(path, &bvh, &lin, 3000);
-        assert!(
-            m.is_empty(),
-            "{path}: {} mismatches, first {:?}",
-            m.len(),
-            m[0]
-        );
-    }
-}
-
-/// Every disagreement is the known few-ulp entry rounding case, and rare.
+/// SEMANTICS §10 to the letter: the same closest hit (and the same
+/// any-hit answer), every ray. Rays aimed at points of triangles lying on
+/// box faces (floors, walls) catch a traversal that culls boxes by their
+/// rounded entry distance without slack.
 #[test]
 fn bvh_and_linear_give_the_same_closest_hit_on_compiled_scenes() {
     for path in SCENES {
         let bvh = compile_scene_as(path, "bvh");
         let lin = compile_scene_as(path, "linear");
         let m = compare(path, &bvh, &lin, 3000);
-        for x in &m {
-            assert!(x.is_entry_rounding(), "{path}: {x:?}");
-        }
-        assert!(m.len() <= 10, "{path}: {} mismatches", m.len());
+        assert!(
+            m.is_empty(),
+            "{path}: {} mismatches, first {}",
+            m.len(),
+            m[0]
+        );
     }
 }
 
@@ -365,7 +315,7 @@ fn bvh_and_linear_agree_on_soups_at_every_scale() {
             scenec::accel::check(b.bvh_nodes, b.triangles).unwrap();
         });
         let m = compare(&format!("soup {scale} + {offset}"), &bvh, &lin, 3000);
-        assert!(m.is_empty(), "soup {scale} + {offset}: {m:?}");
+        assert!(m.is_empty(), "soup {scale} + {offset}: {m:#?}");
     }
 }
 

@@ -303,6 +303,14 @@ fn compile_source(
         }
     }
 
+    // The kernel traverses a 4-wide BVH (faster than the binary one on every
+    // workload measured, docs/performance.md); only it is written.
+    let t = Instant::now();
+    let wide = bvh.as_ref().map_or_else(Vec::new, |b| accel_wide::collapse4(&b.nodes));
+    if let Some((_, d)) = timings.iter_mut().find(|(name, _)| *name == "accel") {
+        *d += t.elapsed();
+    }
+
     let t = Instant::now();
     let mut hasher = blake3::Hasher::new();
     hasher.update(b"kiln scenec ");
@@ -323,8 +331,8 @@ fn compile_source(
         .pod(SectionKind::Triangles, &baked.triangles)
         .pod(SectionKind::Shading, &baked.shading)
         .pod(SectionKind::TriInfo, &emitted.tri_info);
-    if let Some(bvh) = bvh.as_ref().filter(|b| !b.nodes.is_empty()) {
-        w.pod(SectionKind::BvhNodes, &bvh.nodes);
+    if !wide.is_empty() {
+        w.pod(SectionKind::Bvh4Nodes, &wide);
     }
     if !emitted.emitter_tris.is_empty() {
         w.pod(SectionKind::EmitterTris, &emitted.emitter_tris);

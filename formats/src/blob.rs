@@ -649,3 +649,51 @@ pub fn bvh_stats(nodes: &[BvhNode]) -> BvhStats {
     }
     s
 }
+
+/// [`BvhStats`] of a 4-wide BVH (root at node 0). Interior slots count as
+/// nodes of their own and leaf slots as leaves, so the figures compare with
+/// the binary tree's; the SAH cost counts one traversal step per 4-wide node
+/// visited. Never panics; the depth walk is bounded by the node count.
+pub fn bvh4_stats(nodes: &[Bvh4Node]) -> BvhStats {
+    let area = |(lo, hi): ([f32; 3], [f32; 3])| {
+        let d: [f64; 3] = std::array::from_fn(|a| (hi[a] as f64 - lo[a] as f64).max(0.0));
+        d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+    };
+    let mut s = BvhStats {
+        nodes: nodes.len() as u64,
+        bytes: std::mem::size_of_val(nodes) as u64,
+        ..BvhStats::default()
+    };
+    let Some(root) = nodes.first() else {
+        return s;
+    };
+    let root_box = (0..4).filter(|&i| !root.is_empty_slot(i)).map(|i| root.slot_box(i)).fold(
+        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+        |(lo, hi), (l, h)| {
+            (std::array::from_fn(|a| lo[a].min(l[a])), std::array::from_fn(|a| hi[a].max(h[a])))
+        },
+    );
+    let root_area = area(root_box);
+    s.sah_cost = 1.0;
+    // (node, depth) still to visit; children come after their parent.
+    let mut stack = vec![(0usize, 0u32)];
+    while let Some((i, depth)) = stack.pop() {
+        let Some(n) = nodes.get(i) else { continue };
+        for k in 0..4 {
+            if n.is_empty_slot(k) {
+                continue;
+            }
+            let w = if root_area > 0.0 { area(n.slot_box(k)) / root_area } else { 1.0 };
+            if n.count[k] > 0 {
+                s.sah_cost += w * n.count[k] as f64;
+                s.leaves += 1;
+                s.max_leaf = s.max_leaf.max(n.count[k]);
+                s.max_depth = s.max_depth.max(depth + 1);
+            } else if (n.child[k] as usize) > i && stack.len() < nodes.len() {
+                s.sah_cost += w;
+                stack.push((n.child[k] as usize, depth + 1));
+            }
+        }
+    }
+    s
+}

@@ -194,6 +194,19 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
             b.sah_cost
         );
     }
+    if !blob.bvh4_nodes.is_empty() {
+        let b = formats::blob::bvh4_stats(blob.bvh4_nodes);
+        let _ = writeln!(
+            s,
+            "  bvh4         {} nodes ({}), {} leaves of up to {} triangles, max depth {}, SAH cost {:.2}",
+            b.nodes,
+            bytes(b.bytes),
+            b.leaves,
+            b.max_leaf,
+            b.max_depth,
+            b.sah_cost
+        );
+    }
     let b = &m.bounds;
     if b.min.iter().zip(&b.max).any(|(lo, hi)| lo > hi) {
         let _ = writeln!(s, "  bounds       (empty)");

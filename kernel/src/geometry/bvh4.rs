@@ -865,26 +865,4 @@ mod tests {
             );
         }
     }
-
-    #[test]
-    fn probe_binary_ties() {
-        let mut rng = Rng::new(5, 6);
-        let base = random_soup(&mut rng, 200);
-        let mut tris: Vec<Triangle> = base.iter().chain(&base).chain(&base).copied().collect();
-        for i in (1..tris.len()).rev() {
-            tris.swap(i, rng.next_u32() as usize % (i + 1));
-        }
-        let (tris, nodes) = build_bvh(&tris);
-        let lin = LinearIntersector { triangles: &tris };
-        let bin = crate::geometry::BvhIntersector { triangles: &tris, nodes: &nodes };
-        let mut bad = 0;
-        let mut hits = 0;
-        for _ in 0..20000 {
-            let (ray, t) = random_ray(&mut rng);
-            let a = lin.closest_hit(&ray, t);
-            hits += a.is_some() as u32;
-            if a != bin.closest_hit(&ray, t) { bad += 1; }
-        }
-        panic!("binary mismatches {bad} of {hits} hits");
-    }
 }
