@@ -50,7 +50,7 @@ done
 
 info=$("$kernel" info "$blob")
 echo "$info" | grep -E '^  (triangles|intersector|bvh)' || true
-if echo "$info" | grep -qi "no BVH nodes"; then
+if ! echo "$info" | grep -q '^  intersector  bvh' || echo "$info" | grep -qi "no BVH nodes"; then
   echo "error: $blob has no BVH nodes (kernel info: linear intersector); not timing it as a BVH" >&2
   exit 1
 fi

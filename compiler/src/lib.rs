@@ -306,7 +306,9 @@ fn compile_source(
     // The kernel traverses a 4-wide BVH (faster than the binary one on every
     // workload measured, docs/performance.md); only it is written.
     let t = Instant::now();
-    let wide = bvh.as_ref().map_or_else(Vec::new, |b| accel_wide::collapse4(&b.nodes));
+    let wide = bvh
+        .as_ref()
+        .map_or_else(Vec::new, |b| accel_wide::collapse4(&b.nodes));
     if let Some((_, d)) = timings.iter_mut().find(|(name, _)| *name == "accel") {
         *d += t.elapsed();
     }
@@ -520,6 +522,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         _ => PathBuf::from("."),
     };
     let mut tmp = tempfile::NamedTempFile::new_in(&dir)?;
+    // Temporary files are created 0600; the blob is an ordinary output.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))?;
+    }
     // No fsync: the rename makes the write atomic for readers; like other
     // compilers we do not pay for durability across a power loss.
     tmp.write_all(bytes)?;

@@ -667,12 +667,18 @@ pub fn bvh4_stats(nodes: &[Bvh4Node]) -> BvhStats {
     let Some(root) = nodes.first() else {
         return s;
     };
-    let root_box = (0..4).filter(|&i| !root.is_empty_slot(i)).map(|i| root.slot_box(i)).fold(
-        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
-        |(lo, hi), (l, h)| {
-            (std::array::from_fn(|a| lo[a].min(l[a])), std::array::from_fn(|a| hi[a].max(h[a])))
-        },
-    );
+    let root_box = (0..4)
+        .filter(|&i| !root.is_empty_slot(i))
+        .map(|i| root.slot_box(i))
+        .fold(
+            ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+            |(lo, hi), (l, h)| {
+                (
+                    std::array::from_fn(|a| lo[a].min(l[a])),
+                    std::array::from_fn(|a| hi[a].max(h[a])),
+                )
+            },
+        );
     let root_area = area(root_box);
     s.sah_cost = 1.0;
     // (node, depth) still to visit; children come after their parent.
@@ -683,7 +689,11 @@ pub fn bvh4_stats(nodes: &[Bvh4Node]) -> BvhStats {
             if n.is_empty_slot(k) {
                 continue;
             }
-            let w = if root_area > 0.0 { area(n.slot_box(k)) / root_area } else { 1.0 };
+            let w = if root_area > 0.0 {
+                area(n.slot_box(k)) / root_area
+            } else {
+                1.0
+            };
             if n.count[k] > 0 {
                 s.sah_cost += w * n.count[k] as f64;
                 s.leaves += 1;
