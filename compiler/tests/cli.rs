@@ -39,6 +39,15 @@ fn exit_codes_are_0_1_2() {
         dir.path().join("ok.bin").exists(),
         "default output is the scene name with .bin"
     );
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(dir.path().join("ok.bin"))
+            .unwrap()
+            .permissions()
+            .mode();
+        assert_eq!(mode & 0o777, 0o644, "the blob is readable like any output");
+    }
     let r = scenec()
         .arg(dir.path().join("missing.xml"))
         .output()
