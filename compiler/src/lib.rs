@@ -294,9 +294,11 @@ fn compile_source(
         baked.shading = bvh.permute(&baked.shading);
         baked.keys = bvh.permute(&baked.keys);
         emitted.tri_info = bvh.permute(&emitted.tri_info);
-        let new_index = bvh.inverse();
-        for e in &mut emitted.emitter_tris {
-            e.triangle = new_index[e.triangle as usize];
+        if !emitted.emitter_tris.is_empty() {
+            let new_index = bvh.inverse();
+            for e in &mut emitted.emitter_tris {
+                e.triangle = new_index[e.triangle as usize];
+            }
         }
         if let Some((_, d)) = timings.iter_mut().find(|(name, _)| *name == "accel") {
             *d += t.elapsed();
