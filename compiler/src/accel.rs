@@ -9,10 +9,12 @@
 //!   per triangle, and the cheapest wins. Nodes of at most [`SWEEP_MAX`]
 //!   triangles sort them along that axis and price every split instead.
 //! - **Leaves**: a node becomes a leaf when it holds one triangle, or when it
-//!   holds at most [`MAX_LEAF`] and the SAH says no split pays (in practice
-//!   leaves hold 1 to 4 triangles; 5 to 8 only where the triangles' boxes
-//!   overlap so much that no split helps, as on a small closed box or
-//!   triangles piled on each other). When all centroids coincide binning
+//!   holds at most [`MAX_LEAF`] and the SAH says no split pays (with the
+//!   traversal step priced at 3 triangle tests, leaves mostly hold 2 to 6
+//!   triangles: a node costs a dependent cache miss, which the kernel's
+//!   prefetching hides for leaf triangles but not for the next node; 7 or
+//!   8 where the triangles' boxes overlap so much that no split helps).
+//!   When all centroids coincide binning
 //!   cannot split, and a node with more than [`MAX_LEAF`] triangles is cut
 //!   in half by index, so the build always terminates.
 //! - **Depth**: below [`MEDIAN_DEPTH`] levels, nodes are split at the object
@@ -51,8 +53,10 @@ pub const BINS: usize = 32;
 /// Nodes of at most this many triangles try every split between their
 /// sorted centroids instead of binning.
 pub const SWEEP_MAX: usize = 16;
-/// SAH cost of visiting an interior node.
-pub const TRAVERSAL_COST: f32 = 1.0;
+/// SAH cost of visiting an interior node. 3 (rather than pbrt's 1) makes
+/// the 1M-triangle grid of `bench/trace-1m.sh` trace about 15% faster: far
+/// fewer nodes (102k instead of 284k 4-wide nodes) for leaves of 4 to 6.
+pub const TRAVERSAL_COST: f32 = 3.0;
 /// SAH cost of testing one triangle.
 pub const INTERSECTION_COST: f32 = 1.0;
 /// Nodes with more triangles than this build their children in parallel.

@@ -562,7 +562,8 @@ impl<'a> Blob<'a> {
                     continue;
                 }
                 let (min, max) = node.slot_box(s);
-                if !min.iter().chain(&max).all(|x| x.is_finite()) || (0..3).any(|a| min[a] > max[a]) {
+                if !min.iter().chain(&max).all(|x| x.is_finite()) || (0..3).any(|a| min[a] > max[a])
+                {
                     return Err(bad(i, s, "has a non-finite or inverted box"));
                 }
                 let child = node.child[s] as usize;

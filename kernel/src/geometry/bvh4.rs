@@ -6,7 +6,10 @@
 //! the sign of the inverse direction, far distances are scaled by
 //! `1 + 2 gamma(3)`, and a NaN (origin on a slab plane of an axis the ray
 //! does not move along) leaves the interval unchanged. Hit children are
-//! visited near to far.
+//! visited near to far, and each is prefetched (a node's two cache lines or
+//! its leaf's triangles) as soon as the child test has found it: traversal
+//! waits on memory, and this overlaps the misses of the siblings visited
+//! later with the work on the first.
 //!
 //! The child test has three implementations giving bit-identical results
 //! (same operations in the same order, `max`/`min` with the same NaN rule):
@@ -293,6 +296,41 @@ mod x86 {
     }
 }
 
+/// Asks the cache for the `lines` 64-byte lines from `p` on (a hint: no
+/// effect on results; a no-op off x86_64).
+#[inline(always)]
+fn prefetch<T>(p: *const T, lines: usize) {
+    #[cfg(target_arch = "x86_64")]
+    for k in 0..lines {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        // Safety: `prefetch` is an SSE instruction (x86_64 baseline) and
+        // only a hint: it never faults and reads nothing into the program,
+        // whatever the address (`wrapping_add` computes it without
+        // dereferencing).
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((p as *const i8).wrapping_add(64 * k)) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (p, lines);
+}
+
+/// Prefetches the record a hit child slot points at: a node's two lines,
+/// or the lines of a leaf's triangles.
+#[inline(always)]
+fn prefetch_child(bvh: &Bvh4Intersector, child: u32, count: u32) {
+    if count == 0 {
+        prefetch(bvh.nodes.as_ptr().wrapping_add(child as usize), 2);
+    } else {
+        let bytes = count as usize * std::mem::size_of::<Triangle>();
+        let p = bvh.triangles.as_ptr().wrapping_add(child as usize);
+        // The lines the byte range [p, p + bytes) touches.
+        let lead = p as usize % 64;
+        prefetch(
+            (p as *const u8).wrapping_sub(lead),
+            (lead + bytes).div_ceil(64),
+        );
+    }
+}
+
 #[inline(always)]
 fn test_triangle(ray: &ShearedRay, t_max: f32, tri: &Triangle) -> Option<TriHit> {
     let [a, b, c] = tri.v.map(Vec3::from_array);
@@ -364,6 +402,7 @@ fn closest<B: ChildBoxes>(bvh: &Bvh4Intersector, ray: &Ray, t_max: f32) -> Optio
                     count: node.count[s],
                     t: t[s],
                 };
+                prefetch_child(bvh, e.child, e.count);
                 let mut j = n;
                 while j > 0 && hits[j - 1].t > e.t {
                     hits[j] = hits[j - 1];
@@ -414,6 +453,14 @@ fn any<B: ChildBoxes>(bvh: &Bvh4Intersector, ray: &Ray, t_max: f32) -> bool {
     loop {
         let node = &nodes[cur as usize];
         let (mut mask, _) = B::test(node, &slab, cull);
+        let mut m = mask;
+        while m != 0 {
+            let s = m.trailing_zeros() as usize;
+            m &= m - 1;
+            if !node.is_empty_slot(s) {
+                prefetch_child(bvh, node.child[s], node.count[s]);
+            }
+        }
         while mask != 0 {
             let s = mask.trailing_zeros() as usize;
             mask &= mask - 1;
