@@ -123,17 +123,8 @@ pub fn write(image: &Image, path: &Path) -> Result<(), FilmError> {
         path: path.to_owned(),
         source,
     };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".kernel-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(io)?;
-    {
-        let mut out = BufWriter::new(tmp.as_file_mut());
+    write_atomically(path, &io, |file| {
+        let mut out = BufWriter::new(file);
         encode(image, format, &mut out).map_err(|why| match why {
             EncodeError::Io(source) => FilmError::Io {
                 path: path.to_owned(),
@@ -144,12 +135,32 @@ pub fn write(image: &Image, path: &Path) -> Result<(), FilmError> {
                 why,
             },
         })?;
-        out.flush().map_err(io)?;
-    }
+        out.flush().map_err(&io)
+    })
+}
+
+/// Creates `path` atomically: `fill` writes a temporary file in the same
+/// folder, which is made 0644 (tempfile creates 0600; outputs are ordinary
+/// files) and renamed into place. On any error the temporary file is
+/// removed and `path` is untouched.
+pub fn write_atomically<E>(
+    path: &Path,
+    io: &dyn Fn(std::io::Error) -> E,
+    fill: impl FnOnce(&mut std::fs::File) -> Result<(), E>,
+) -> Result<(), E> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".kernel-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(io)?;
+    fill(tmp.as_file_mut())?;
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        // tempfile creates 0600; an image is an ordinary file.
         tmp.as_file()
             .set_permissions(std::fs::Permissions::from_mode(0o644))
             .map_err(io)?;

@@ -274,28 +274,9 @@ pub fn write_hits(hits: &[RayHit], path: &Path) -> Result<(), TraceError> {
         path: path.to_owned(),
         source,
     };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".kernel-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(io)?;
-    tmp.as_file_mut()
-        .write_all(&encode_hits(hits))
-        .map_err(io)?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        // tempfile creates 0600; the hits are an ordinary file.
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(io)?;
-    }
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
+    crate::film::write_atomically(path, &io, |file| {
+        file.write_all(&encode_hits(hits)).map_err(&io)
+    })
 }
 
 /// What a render pays before its first hit: mapping the blob, validating
