@@ -611,13 +611,16 @@ pub struct BvhStats {
     pub bytes: u64,
 }
 
+/// Half the surface area of a box (0 for an empty one), in f64.
+fn half_area(lo: [f32; 3], hi: [f32; 3]) -> f64 {
+    let d: [f64; 3] = std::array::from_fn(|a| (hi[a] as f64 - lo[a] as f64).max(0.0));
+    d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+}
+
 /// [`BvhStats`] of depth-first `nodes`, in one pass. Never panics; the
 /// figures are meaningful for a validated BVH.
 pub fn bvh_stats(nodes: &[BvhNode]) -> BvhStats {
-    let area = |n: &BvhNode| {
-        let d: [f64; 3] = std::array::from_fn(|a| (n.max[a] as f64 - n.min[a] as f64).max(0.0));
-        d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
-    };
+    let area = |n: &BvhNode| half_area(n.min, n.max);
     let mut s = BvhStats {
         nodes: nodes.len() as u64,
         bytes: std::mem::size_of_val(nodes) as u64,
@@ -656,10 +659,7 @@ pub fn bvh_stats(nodes: &[BvhNode]) -> BvhStats {
 /// the binary tree's; the SAH cost counts one traversal step per 4-wide node
 /// visited. Never panics; the depth walk is bounded by the node count.
 pub fn bvh4_stats(nodes: &[Bvh4Node]) -> BvhStats {
-    let area = |(lo, hi): ([f32; 3], [f32; 3])| {
-        let d: [f64; 3] = std::array::from_fn(|a| (hi[a] as f64 - lo[a] as f64).max(0.0));
-        d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
-    };
+    let area = |(lo, hi): ([f32; 3], [f32; 3])| half_area(lo, hi);
     let mut s = BvhStats {
         nodes: nodes.len() as u64,
         bytes: std::mem::size_of_val(nodes) as u64,
