@@ -13,12 +13,12 @@
 
 use formats::blob::{bvh4_stats, bvh_stats, BvhStats};
 use formats::{
-    AlignedBuf, Blob, BlobError, BlobWriter, Bvh4Node, BvhNode, Header, Intersector, SectionKind,
-    Triangle, BVH4_EMPTY, HEADER_CHECKSUM_AT, SECTION_ALIGN,
+    AlignedBuf, Blob, BlobError, BlobWriter, Bvh4Node, Bvh4QNode, BvhNode, Header, Intersector,
+    SectionKind, Triangle, BVH4_EMPTY, HEADER_CHECKSUM_AT, SECTION_ALIGN,
 };
 use glam::Vec3;
 use kernel::geometry::{
-    Accel, Bvh4Intersector, Hit, Intersector as _, LinearIntersector, Ray, Simd,
+    Accel, Bvh4Intersector, Bvh4QIntersector, Hit, Intersector as _, LinearIntersector, Ray, Simd,
 };
 use kiln_tests::{compile, compile_text, xml_files};
 use scenec::accel::{Bvh, MAX_LEAF};
@@ -279,8 +279,54 @@ fn binary_tree(name: &str, b: &Blob, l: &Blob) -> Bvh {
         scenec::accel_wide::collapse4(&tree.nodes) == b.bvh4_nodes,
         "{name}: the 4-wide section is not the collapse of the binary tree"
     );
+    check4q(b.bvh4q_nodes, b.bvh4_nodes).unwrap_or_else(|e| panic!("{name}: {e}"));
     assert_eq!(tree.stats, bvh_stats(&tree.nodes));
     tree
+}
+
+/// The quantised section is the 4-wide one node for node: the same
+/// children and leaf ranges, the same used slots, and every decoded box
+/// contains the exact box (rounded outward), with at most a few steps of
+/// slack on each side so that culling stays tight.
+fn check4q(q: &[Bvh4QNode], wide: &[Bvh4Node]) -> Result<(), String> {
+    if q.len() != wide.len() {
+        return Err(format!(
+            "{} quantised nodes for {} wide ones",
+            q.len(),
+            wide.len()
+        ));
+    }
+    for (i, (q, w)) in q.iter().zip(wide).enumerate() {
+        if Bvh4QNode::quantise(w).as_ref() != Some(q) {
+            return Err(format!(
+                "quantised node {i} is not the quantisation of node {i}"
+            ));
+        }
+        for s in 0..4 {
+            if q.is_empty_slot(s) != w.is_empty_slot(s)
+                || q.child[s] != w.child[s]
+                || q.count[s] as u32 != w.count[s]
+            {
+                return Err(format!("quantised node {i} slot {s} differs in its child"));
+            }
+            if w.is_empty_slot(s) {
+                continue;
+            }
+            let ((qlo, qhi), (lo, hi)) = (q.slot_box(s), w.slot_box(s));
+            for a in 0..3 {
+                let step = q.scale(a);
+                if !(qlo[a] <= lo[a] && qhi[a] >= hi[a]) {
+                    return Err(format!(
+                        "quantised node {i} slot {s} axis {a} misses its box"
+                    ));
+                }
+                if lo[a] - qlo[a] > 2.0 * step || qhi[a] - hi[a] > 2.0 * step {
+                    return Err(format!("quantised node {i} slot {s} axis {a} is loose"));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The IR's `bvh:` line for these stats (of a binary tree).
@@ -350,6 +396,7 @@ fn every_compiled_scene_has_a_valid_bvh4_in_leaf_order() {
             assert!(!info.contains("\n  bvh "), "{name}: {info}");
             if b.manifest.intersector == Intersector::Linear || b.triangles.is_empty() {
                 assert!(b.bvh4_nodes.is_empty(), "{name}: unexpected BVH");
+                assert!(b.bvh4q_nodes.is_empty(), "{name}: unexpected BVH");
                 assert!(!out.ir_text.contains("\nbvh: "), "{name}");
                 assert!(!info.contains("\n  bvh4 "), "{name}: {info}");
                 return false;
@@ -544,12 +591,13 @@ fn vertex_bits(t: &Triangle) -> [[u32; 3]; 3] {
 }
 
 /// The blob `b` written again with the given intersector and BVH sections
-/// (in the compiler's section order, the binary one before the 4-wide one).
+/// (in the compiler's section order: binary, 4-wide, quantised 4-wide).
 fn rewrite(
     b: &Blob,
     intersector: Intersector,
     binary: Option<&[BvhNode]>,
     wide: Option<&[Bvh4Node]>,
+    quant: Option<&[Bvh4QNode]>,
 ) -> Vec<u8> {
     let manifest = formats::Manifest {
         intersector,
@@ -565,6 +613,9 @@ fn rewrite(
     }
     if let Some(nodes) = wide {
         w.pod(SectionKind::Bvh4Nodes, nodes);
+    }
+    if let Some(nodes) = quant {
+        w.pod(SectionKind::Bvh4QNodes, nodes);
     }
     if !b.emitter_tris.is_empty() {
         w.pod(SectionKind::EmitterTris, b.emitter_tris);
@@ -588,17 +639,20 @@ fn compare(name: &str, bvh: &scenec::Output, lin: &scenec::Output, n: usize) -> 
         with_blob(lin, |l| {
             let tri = b.triangles;
             let tree = binary_tree(name, b, l);
-            let binary = rewrite(b, Intersector::Bvh, Some(&tree.nodes), None);
+            let binary = rewrite(b, Intersector::Bvh, Some(&tree.nodes), None, None);
             let binary = AlignedBuf::new(&binary);
             let binary = Blob::parse(binary.as_bytes()).expect("a binary BVH blob parses");
             let mut traversals = vec![("accel".to_string(), Accel::new(b))];
-            assert_eq!(traversals[0].1.name(), "bvh4", "{name}");
+            assert_eq!(traversals[0].1.name(), "bvh4q", "{name}");
             for simd in [Simd::Scalar, Simd::Sse41, Simd::Avx2] {
                 if let Some(i) = Bvh4Intersector::with_simd(tri, b.bvh4_nodes, simd) {
                     traversals.push((format!("bvh4 {}", simd.name()), Accel::Bvh4(i)));
                 }
+                if let Some(i) = Bvh4QIntersector::with_simd(tri, b.bvh4q_nodes, simd) {
+                    traversals.push((format!("bvh4q {}", simd.name()), Accel::Bvh4Q(i)));
+                }
             }
-            assert!(traversals.len() >= 2, "{name}: not even the scalar test");
+            assert!(traversals.len() >= 3, "{name}: not even the scalar test");
             let accel = Accel::new(&binary);
             assert_eq!(accel.name(), "bvh", "{name}");
             traversals.push(("binary".to_string(), accel));
@@ -810,6 +864,9 @@ fn crafted_bvh4s_are_rejected() {
         raw[sum_at..sum_at + 32].copy_from_slice(&sum);
         assert_eq!(parse(&raw), Err(BlobError::Checksum("header")));
 
+        // Without the quantised section, the 4-wide one alone.
+        let bytes = &splice(bytes, SectionKind::Bvh4QNodes, None);
+        assert_eq!(accel_name(bytes), "bvh4");
         let invalid = |nodes: Option<&[Bvh4Node]>, want: &str| {
             let data = nodes.map(wide_bytes);
             match parse(&splice(bytes, SectionKind::Bvh4Nodes, data.as_deref())) {
@@ -950,7 +1007,125 @@ fn crafted_bvh4s_are_rejected() {
     with_blob(&empty, |b| {
         assert_eq!(b.manifest.intersector, Intersector::Bvh);
         assert!(b.bvh_nodes.is_empty() && b.bvh4_nodes.is_empty());
+        assert!(b.bvh4q_nodes.is_empty());
         assert_eq!(Accel::new(b).name(), "linear");
+    });
+}
+
+/// The quantised section alone (the 4-wide one removed), crafted: every
+/// child index, leaf range, scale, origin and slot mask is checked.
+#[test]
+fn crafted_bvh4qs_are_rejected() {
+    let out = compile_soup(&mut Rng(9), 500, 10.0, 0.0, "bvh");
+    let bytes = splice(&out.blob, SectionKind::Bvh4Nodes, None);
+    assert_eq!(parse(&bytes), Ok(()));
+    assert_eq!(accel_name(&bytes), "bvh4q");
+    with_blob(&out, |b| {
+        let good = b.bvh4q_nodes.to_vec();
+        let e = entry(b, SectionKind::Bvh4QNodes);
+        let entry_bytes = out.blob[e.offset as usize..(e.offset + e.len) as usize].to_vec();
+        let ntri = b.triangles.len() as u32;
+        // The little-endian layout of the section's records.
+        let q_bytes = |nodes: &[Bvh4QNode]| {
+            let mut data = Vec::with_capacity(64 * nodes.len());
+            for n in nodes {
+                data.extend(n.origin.iter().flat_map(|x| x.to_le_bytes()));
+                data.extend(n.exp.iter().map(|&e| e as u8));
+                data.push(n.used);
+                data.extend(n.q);
+                data.extend(n.child.iter().flat_map(|x| x.to_le_bytes()));
+                data.extend(n.count.iter().flat_map(|x| x.to_le_bytes()));
+            }
+            data
+        };
+        assert!(q_bytes(&good) == entry_bytes);
+        let invalid = |nodes: &[Bvh4QNode], want: &str| {
+            let data = q_bytes(nodes);
+            let spliced = splice(&bytes, SectionKind::Bvh4QNodes, Some(&data));
+            match parse(&spliced) {
+                Err(BlobError::Invalid(why)) => {
+                    assert!(
+                        why.contains(want) && why.contains("BVH4Q"),
+                        "{want:?}: {why}"
+                    )
+                }
+                other => panic!("expected an error with {want:?}, got {other:?}"),
+            }
+        };
+        let slots = |leaf: bool| -> Vec<(usize, usize)> {
+            (0..good.len())
+                .flat_map(|i| (0..4).map(move |s| (i, s)))
+                .filter(|&(i, s)| !good[i].is_empty_slot(s) && (good[i].count[s] > 0) == leaf)
+                .collect()
+        };
+        let (leaves, inner) = (slots(true), slots(false));
+        assert!(leaves.len() > 20 && inner.len() > 5);
+        let edit = |f: &dyn Fn(&mut Vec<Bvh4QNode>)| {
+            let mut n = good.clone();
+            f(&mut n);
+            n
+        };
+        let (li, ls) = leaves[leaves.len() / 2];
+        let (ii, is) = *inner.last().unwrap();
+        let (i0, s0) = inner[0];
+        let (i1, s1) = inner[1];
+        let other = *leaves
+            .iter()
+            .find(|&&(i, s)| good[i].child[s] != 0)
+            .unwrap();
+        invalid(
+            &edit(&|n| n[other.0].child[other.1] = 0),
+            "already in a leaf",
+        );
+        invalid(&edit(&|n| n[li].count[ls] = u16::MAX), "past the end");
+        invalid(&edit(&|n| n[li].child[ls] = ntri), "past the end");
+        invalid(&edit(&|n| n[li].child[ls] = u32::MAX), "past the end");
+        for child in [0, ii as u32, good.len() as u32] {
+            invalid(&edit(&|n| n[ii].child[is] = child), "invalid child");
+        }
+        invalid(
+            &edit(&|n| n[i1].child[s1] = n[i0].child[s0]),
+            "invalid child",
+        );
+        invalid(
+            &edit(&|n| {
+                n[li].used &= !(1 << ls);
+            }),
+            "slot mask",
+        );
+        invalid(
+            &edit(&|n| {
+                (n[li].child[ls], n[li].count[ls]) = (BVH4_EMPTY, 0);
+            }),
+            "slot mask",
+        );
+        invalid(
+            &edit(&|n| {
+                (n[li].child[ls], n[li].count[ls]) = (BVH4_EMPTY, 0);
+                n[li].used &= !(1 << ls);
+            }),
+            "in no BVH4Q leaf",
+        );
+        invalid(&edit(&|n| n[0].used = 0x1f), "slot mask");
+        invalid(&edit(&|n| n[li].exp[1] = 120), "scale");
+        invalid(&edit(&|n| n[li].exp[1] = -127), "scale");
+        invalid(&edit(&|n| n[li].origin[2] = f32::NAN), "origin");
+        invalid(&edit(&|n| n[li].origin[0] = f32::INFINITY), "origin");
+        invalid(
+            &edit(&|n| {
+                n[li].q[ls] = 200;
+                n[li].q[12 + ls] = 100;
+            }),
+            "inverted box",
+        );
+        invalid(
+            &edit(&|n| {
+                n[li].origin[0] = f32::MAX;
+                n[li].exp[0] = 119;
+            }),
+            "non-finite",
+        );
+        invalid(&edit(&|n| n.push(good[good.len() - 1])), "has no parent");
     });
 }
 
@@ -964,23 +1139,33 @@ fn crafted_binary_bvhs_are_rejected() {
         with_blob(&lin, |l| {
             // Written again as it was, the blob is the compiler's.
             let wide = Some(b.bvh4_nodes);
-            assert!(rewrite(b, Intersector::Bvh, None, wide) == out.blob);
+            let quant = Some(b.bvh4q_nodes);
+            assert!(rewrite(b, Intersector::Bvh, None, wide, quant) == out.blob);
             let good = binary_tree("soup", b, l).nodes;
-            let binary = rewrite(b, Intersector::Bvh, Some(&good), None);
+            let binary = rewrite(b, Intersector::Bvh, Some(&good), None, None);
             assert_eq!(accel_name(&binary), "bvh");
             // Both sections: each is checked, the 4-wide one is used.
-            let both = rewrite(b, Intersector::Bvh, Some(&good), wide);
+            let both = rewrite(b, Intersector::Bvh, Some(&good), wide, None);
             assert_eq!(accel_name(&both), "bvh4");
+            // All three: the quantised one is used.
+            let all = rewrite(b, Intersector::Bvh, Some(&good), wide, quant);
+            assert_eq!(accel_name(&all), "bvh4q");
             let mut bad_wide = b.bvh4_nodes.to_vec();
             bad_wide[0].count[0] = u32::MAX;
-            let r = parse(&rewrite(b, Intersector::Bvh, Some(&good), Some(&bad_wide)));
+            let r = parse(&rewrite(
+                b,
+                Intersector::Bvh,
+                Some(&good),
+                Some(&bad_wide),
+                None,
+            ));
             assert!(
                 matches!(&r, Err(BlobError::Invalid(w)) if w.contains("BVH4")),
                 "{r:?}"
             );
             let mut bad = good.clone();
             bad[0].index = 0;
-            let r = parse(&rewrite(b, Intersector::Bvh, Some(&bad), wide));
+            let r = parse(&rewrite(b, Intersector::Bvh, Some(&bad), wide, None));
             assert!(
                 matches!(&r, Err(BlobError::Invalid(w)) if w.contains("BVH node")),
                 "{r:?}"
@@ -990,6 +1175,7 @@ fn crafted_binary_bvhs_are_rejected() {
                 b,
                 Intersector::Bvh,
                 nodes,
+                None,
                 None,
             )) {
                 Err(BlobError::Invalid(why)) => assert!(why.contains(want), "{why}"),
@@ -1031,12 +1217,12 @@ fn crafted_binary_bvhs_are_rejected() {
             nodes.push(good[leaves[0]]);
             invalid(Some(&nodes), "depth-first");
             // A binary BVH in a blob whose intersector is linear.
-            match parse(&rewrite(b, Intersector::Linear, Some(&good), None)) {
+            match parse(&rewrite(b, Intersector::Linear, Some(&good), None, None)) {
                 Err(BlobError::Invalid(why)) => assert!(why.contains("intersector is `linear`")),
                 other => panic!("a BVH under `linear` gave {other:?}"),
             }
             assert_eq!(
-                accel_name(&rewrite(b, Intersector::Linear, None, None)),
+                accel_name(&rewrite(b, Intersector::Linear, None, None, None)),
                 "linear"
             );
         })
@@ -1078,7 +1264,7 @@ fn kernel_info_prints_the_bvh4() {
                     &Blob::parse(buf.as_bytes()).unwrap(),
                 )
             };
-            let s = summary(&rewrite(b, Intersector::Bvh, Some(&tree.nodes), None));
+            let s = summary(&rewrite(b, Intersector::Bvh, Some(&tree.nodes), None, None));
             assert!(s.contains(&binary_line), "missing {binary_line:?} in\n{s}");
             assert!(!s.contains("\n  bvh4 "), "{s}");
             let s = summary(&rewrite(
@@ -1086,6 +1272,7 @@ fn kernel_info_prints_the_bvh4() {
                 Intersector::Bvh,
                 Some(&tree.nodes),
                 Some(b.bvh4_nodes),
+                None,
             ));
             assert!(s.contains(&(binary_line.clone() + &wide_line[1..])), "{s}");
         });

@@ -72,6 +72,7 @@ pub struct Blob<'a> {
     pub tri_info: &'a [TriInfo],
     pub bvh_nodes: &'a [BvhNode],
     pub bvh4_nodes: &'a [Bvh4Node],
+    pub bvh4q_nodes: &'a [Bvh4QNode],
     pub emitter_tris: &'a [EmitterTri],
     pub texels: &'a [Texel],
     /// The section table as found (for `kernel info`).
@@ -144,7 +145,7 @@ impl<'a> Blob<'a> {
             return Err(BlobError::Checksum("header"));
         }
         let mut sections = Vec::with_capacity(header.section_count as usize);
-        let mut found: [Option<&'a [u8]>; 9] = [None; 9];
+        let mut found: [Option<&'a [u8]>; 10] = [None; 10];
         for chunk in bytes[header_len..table_end].chunks_exact(entry_len) {
             let e: SectionEntry = bytemuck::pod_read_unaligned(chunk);
             let kind = SectionKind::from_u32(e.kind).ok_or(BlobError::UnknownSection(e.kind))?;
@@ -223,6 +224,10 @@ impl<'a> Blob<'a> {
                 get(SectionKind::Bvh4Nodes).unwrap_or(empty),
                 SectionKind::Bvh4Nodes,
             )?,
+            bvh4q_nodes: cast(
+                get(SectionKind::Bvh4QNodes).unwrap_or(empty),
+                SectionKind::Bvh4QNodes,
+            )?,
             emitter_tris: cast(
                 get(SectionKind::EmitterTris).unwrap_or(empty),
                 SectionKind::EmitterTris,
@@ -286,6 +291,7 @@ impl<'a> Blob<'a> {
         self.validate_lights()?;
         self.validate_bvh()?;
         self.validate_bvh4()?;
+        self.validate_bvh4q()?;
         Ok(())
     }
 
@@ -321,7 +327,9 @@ impl<'a> Blob<'a> {
             return Err(invalid("samplesPerPixel is out of range"));
         }
         if self.manifest.intersector == Intersector::Linear
-            && !(self.bvh_nodes.is_empty() && self.bvh4_nodes.is_empty())
+            && !(self.bvh_nodes.is_empty()
+                && self.bvh4_nodes.is_empty()
+                && self.bvh4q_nodes.is_empty())
         {
             return Err(invalid(
                 "a BVH section in a blob whose intersector is `linear`",
@@ -484,6 +492,7 @@ impl<'a> Blob<'a> {
             if self.manifest.intersector == Intersector::Bvh
                 && ntri > 0
                 && self.bvh4_nodes.is_empty()
+                && self.bvh4q_nodes.is_empty()
             {
                 return Err(invalid(
                     "the intersector is `bvh` but the blob has no BVH: recompile with scenec",
@@ -589,6 +598,72 @@ impl<'a> Blob<'a> {
         }
         if let Some(t) = (0..ntri).find(|&t| covered[t / 64] & (1 << (t % 64)) == 0) {
             return Err(invalid(format!("triangle {t} is in no BVH4 leaf")));
+        }
+        Ok(())
+    }
+}
+
+impl Blob<'_> {
+    /// As [`Blob::validate_bvh4`] for the quantised nodes, plus: exponents
+    /// in [`BVH4Q_EXP`], a finite origin, `used` bits that agree with the
+    /// empty-slot marker, and finite, non-inverted decoded boxes.
+    fn validate_bvh4q(&self) -> Result<(), BlobError> {
+        let nodes = self.bvh4q_nodes;
+        if nodes.is_empty() {
+            return Ok(());
+        }
+        let ntri = self.triangles.len();
+        let bad = |i: usize, s: usize, why: &str| invalid(format!("BVH4Q node {i} slot {s} {why}"));
+        let mut covered = vec![0u64; ntri.div_ceil(64)];
+        let mut referenced = vec![false; nodes.len()];
+        for (i, node) in nodes.iter().enumerate() {
+            if i > 0 && !referenced[i] {
+                return Err(invalid(format!("BVH4Q node {i} has no parent")));
+            }
+            if node.used > 0xf
+                || !node.origin.iter().all(|x| x.is_finite())
+                || !node.exp.iter().all(|e| BVH4Q_EXP.contains(e))
+            {
+                return Err(invalid(format!(
+                    "BVH4Q node {i} has an invalid origin, scale or slot mask"
+                )));
+            }
+            for s in 0..4 {
+                let empty = node.child[s] == BVH4_EMPTY && node.count[s] == 0;
+                if empty != node.is_empty_slot(s) {
+                    return Err(bad(i, s, "disagrees with the slot mask"));
+                }
+                if empty {
+                    continue;
+                }
+                let (min, max) = node.slot_box(s);
+                if !min.iter().chain(&max).all(|x| x.is_finite()) || (0..3).any(|a| min[a] > max[a])
+                {
+                    return Err(bad(i, s, "has a non-finite or inverted box"));
+                }
+                let child = node.child[s] as usize;
+                if node.count[s] == 0 {
+                    if child <= i || child >= nodes.len() || referenced[child] {
+                        return Err(bad(i, s, "has an invalid child"));
+                    }
+                    referenced[child] = true;
+                    continue;
+                }
+                let end = child
+                    .checked_add(node.count[s] as usize)
+                    .filter(|&end| end <= ntri)
+                    .ok_or_else(|| bad(i, s, "has a triangle range past the end"))?;
+                for t in child..end {
+                    let (word, bit) = (t / 64, 1u64 << (t % 64));
+                    if covered[word] & bit != 0 {
+                        return Err(bad(i, s, &format!("holds triangle {t}, already in a leaf")));
+                    }
+                    covered[word] |= bit;
+                }
+            }
+        }
+        if let Some(t) = (0..ntri).find(|&t| covered[t / 64] & (1 << (t % 64)) == 0) {
+            return Err(invalid(format!("triangle {t} is in no BVH4Q leaf")));
         }
         Ok(())
     }

@@ -85,11 +85,14 @@ pub enum SectionKind {
     /// (present only when the intersector is `bvh`; the kernel prefers it
     /// to `BvhNodes`).
     Bvh4Nodes = 8,
+    /// [`Bvh4QNode`] records: the 4-wide BVH with child boxes quantised to
+    /// 8 bits, rounded outward (the kernel prefers it to `Bvh4Nodes`).
+    Bvh4QNodes = 9,
 }
 
 impl SectionKind {
     /// Every kind this version knows, in table order.
-    pub const ALL: [SectionKind; 8] = [
+    pub const ALL: [SectionKind; 9] = [
         SectionKind::Manifest,
         SectionKind::Triangles,
         SectionKind::Shading,
@@ -98,6 +101,7 @@ impl SectionKind {
         SectionKind::EmitterTris,
         SectionKind::Texels,
         SectionKind::Bvh4Nodes,
+        SectionKind::Bvh4QNodes,
     ];
 
     /// The kind with this numeric value.
@@ -116,6 +120,7 @@ impl SectionKind {
             SectionKind::EmitterTris => std::mem::size_of::<EmitterTri>(),
             SectionKind::Texels => std::mem::size_of::<Texel>(),
             SectionKind::Bvh4Nodes => std::mem::size_of::<Bvh4Node>(),
+            SectionKind::Bvh4QNodes => std::mem::size_of::<Bvh4QNode>(),
         }) as u32
     }
 
@@ -130,6 +135,7 @@ impl SectionKind {
             SectionKind::EmitterTris => "emitter-tris",
             SectionKind::Texels => "texels",
             SectionKind::Bvh4Nodes => "bvh4-nodes",
+            SectionKind::Bvh4QNodes => "bvh4q-nodes",
         }
     }
 }
@@ -243,6 +249,122 @@ impl Bvh4Node {
         self.max_x[i] = max[0];
         self.max_y[i] = max[1];
         self.max_z[i] = max[2];
+    }
+}
+
+/// Smallest and largest [`Bvh4QNode::exp`].
+pub const BVH4Q_EXP: std::ops::RangeInclusive<i8> = -126..=119;
+
+/// A [`Bvh4Node`] in 64 bytes (one cache line): the child boxes are 8-bit
+/// offsets from `origin` in steps of `2^exp` per axis, decoded as
+/// `origin[a] + (q as f32) * 2^exp[a]` in `f32` (the product is exact, the
+/// sum rounds to nearest). [`Bvh4QNode::quantise`] rounds min planes down
+/// and max planes up, checking the decoded value, so every decoded box
+/// contains the exact one. `q` holds `min_x, min_y, min_z, max_x, max_y,
+/// max_z` as 4 bytes each (the `[f32; 32]` offsets of [`Bvh4Node`]).
+/// `used` has bit `i` set when slot `i` holds a child; an empty slot has
+/// `child == BVH4_EMPTY`, `count == 0` and `q` min 255, max 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct Bvh4QNode {
+    pub origin: [f32; 3],
+    pub exp: [i8; 3],
+    pub used: u8,
+    pub q: [u8; 24],
+    pub child: [u32; 4],
+    pub count: [u16; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<Bvh4QNode>() == 64);
+
+impl Bvh4QNode {
+    /// `2^exp[a]`.
+    pub fn scale(&self, a: usize) -> f32 {
+        f32::from_bits(((self.exp[a] as i32 + 127) as u32) << 23)
+    }
+
+    /// Whether slot `i` holds no child.
+    pub fn is_empty_slot(&self, i: usize) -> bool {
+        self.used >> i & 1 == 0
+    }
+
+    /// The decoded box of slot `i` as `(min, max)`.
+    pub fn slot_box(&self, i: usize) -> ([f32; 3], [f32; 3]) {
+        let d = |a: usize, k: usize| self.origin[a] + self.q[k + i] as f32 * self.scale(a);
+        (
+            std::array::from_fn(|a| d(a, 4 * a)),
+            std::array::from_fn(|a| d(a, 4 * a + 12)),
+        )
+    }
+
+    /// The node of `n` with its boxes rounded outward, or `None` when a
+    /// leaf has more than `u16::MAX` triangles or a box is not finite.
+    pub fn quantise(n: &Bvh4Node) -> Option<Bvh4QNode> {
+        let used: Vec<usize> = (0..4).filter(|&i| !n.is_empty_slot(i)).collect();
+        let mut out = Bvh4QNode {
+            origin: [0.0; 3],
+            exp: [*BVH4Q_EXP.start(); 3],
+            used: 0,
+            q: [0; 24],
+            child: n.child,
+            count: [0; 4],
+        };
+        for i in 0..4 {
+            out.q[i..24]
+                .iter_mut()
+                .step_by(4)
+                .take(3)
+                .for_each(|q| *q = 255);
+            out.q[12 + i..24].iter_mut().step_by(4).for_each(|q| *q = 0);
+        }
+        for &i in &used {
+            out.used |= 1 << i;
+            out.count[i] = u16::try_from(n.count[i]).ok()?;
+        }
+        for a in 0..3 {
+            let boxes: Vec<(f32, f32)> = used
+                .iter()
+                .map(|&i| (n.slot_box(i).0[a], n.slot_box(i).1[a]))
+                .collect();
+            let lo = boxes.iter().map(|b| b.0).fold(f32::INFINITY, f32::min);
+            let hi = boxes.iter().map(|b| b.1).fold(f32::NEG_INFINITY, f32::max);
+            if boxes.is_empty() {
+                continue;
+            }
+            if !lo.is_finite() || !hi.is_finite() || lo > hi {
+                return None;
+            }
+            out.origin[a] = lo;
+            let dec =
+                |e: i8, q: u8| lo + q as f32 * f32::from_bits(((e as i32 + 127) as u32) << 23);
+            let e = BVH4Q_EXP.clone().find(|&e| dec(e, 255) >= hi)?;
+            out.exp[a] = e;
+            for (&i, &(bmin, bmax)) in used.iter().zip(&boxes) {
+                // The largest q decoding to <= bmin, the smallest >= bmax
+                // (decoding is monotonic in q).
+                let s = f32::from_bits(((e as i32 + 127) as u32) << 23);
+                let mut qmin = ((bmin - lo) / s).floor().clamp(0.0, 255.0) as u8;
+                while qmin > 0 && dec(e, qmin) > bmin {
+                    qmin -= 1;
+                }
+                while qmin < 255 && dec(e, qmin + 1) <= bmin {
+                    qmin += 1;
+                }
+                let mut qmax = ((bmax - lo) / s).ceil().clamp(0.0, 255.0) as u8;
+                while qmax < 255 && dec(e, qmax) < bmax {
+                    qmax += 1;
+                }
+                while qmax > 0 && dec(e, qmax - 1) >= bmax {
+                    qmax -= 1;
+                }
+                if dec(e, qmin) > bmin || dec(e, qmax) < bmax {
+                    return None;
+                }
+                out.q[4 * a + i] = qmin;
+                out.q[12 + 4 * a + i] = qmax;
+            }
+        }
+        Some(out)
     }
 }
 

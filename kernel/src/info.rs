@@ -207,6 +207,14 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
             b.sah_cost
         );
     }
+    if !blob.bvh4q_nodes.is_empty() {
+        let _ = writeln!(
+            s,
+            "  bvh4q        {} quantised nodes ({}), traversed by the kernel",
+            blob.bvh4q_nodes.len(),
+            bytes(std::mem::size_of_val(blob.bvh4q_nodes) as u64),
+        );
+    }
     let b = &m.bounds;
     if b.min.iter().zip(&b.max).any(|(lo, hi)| lo > hi) {
         let _ = writeln!(s, "  bounds       (empty)");

@@ -5,10 +5,11 @@
 //! parent, `index` is the right child; leaves hold `count` triangles from
 //! `index`). Both return the same closest hit: the smallest `t`, ties broken
 //! by the lowest triangle index. [`Accel`] picks one from the blob (the
-//! 4-wide [`Bvh4Intersector`] when there is a `bvh4-nodes` section); the
+//! quantised 4-wide [`Bvh4QIntersector`] when there is a `bvh4q-nodes`
+//! section, else the 4-wide [`Bvh4Intersector`] on `bvh4-nodes`); the
 //! renderers are generic over [`Intersector`].
 
-use super::bvh4::Bvh4Intersector;
+use super::bvh4::{Bvh4Intersector, Bvh4QIntersector};
 use super::triangle::{intersect_sheared, ShearedRay, TriHit};
 use super::{gamma, Ray};
 use formats::{BvhNode, Triangle};
@@ -261,13 +262,16 @@ pub enum Accel<'a> {
     Linear(LinearIntersector<'a>),
     Bvh(BvhIntersector<'a>),
     Bvh4(Bvh4Intersector<'a>),
+    Bvh4Q(Bvh4QIntersector<'a>),
 }
 
 impl<'a> Accel<'a> {
-    /// The 4-wide BVH when the blob has one, else the binary BVH when it
-    /// has one, else the linear intersector.
+    /// The quantised 4-wide BVH when the blob has one, else the `f32`
+    /// 4-wide one, else the binary BVH, else the linear intersector.
     pub fn new(blob: &formats::Blob<'a>) -> Accel<'a> {
-        if !blob.bvh4_nodes.is_empty() {
+        if !blob.bvh4q_nodes.is_empty() {
+            Accel::Bvh4Q(Bvh4QIntersector::new(blob.triangles, blob.bvh4q_nodes))
+        } else if !blob.bvh4_nodes.is_empty() {
             Accel::Bvh4(Bvh4Intersector::new(blob.triangles, blob.bvh4_nodes))
         } else if blob.bvh_nodes.is_empty() {
             Accel::Linear(LinearIntersector {
@@ -281,12 +285,13 @@ impl<'a> Accel<'a> {
         }
     }
 
-    /// `linear`, `bvh` or `bvh4`.
+    /// `linear`, `bvh`, `bvh4` or `bvh4q`.
     pub fn name(&self) -> &'static str {
         match self {
             Accel::Linear(_) => "linear",
             Accel::Bvh(_) => "bvh",
             Accel::Bvh4(_) => "bvh4",
+            Accel::Bvh4Q(_) => "bvh4q",
         }
     }
 }
@@ -297,6 +302,7 @@ impl Intersector for Accel<'_> {
             Accel::Linear(i) => i.closest_hit(ray, t_max),
             Accel::Bvh(i) => i.closest_hit(ray, t_max),
             Accel::Bvh4(i) => i.closest_hit(ray, t_max),
+            Accel::Bvh4Q(i) => i.closest_hit(ray, t_max),
         }
     }
 
@@ -305,6 +311,7 @@ impl Intersector for Accel<'_> {
             Accel::Linear(i) => i.any_hit(ray, t_max),
             Accel::Bvh(i) => i.any_hit(ray, t_max),
             Accel::Bvh4(i) => i.any_hit(ray, t_max),
+            Accel::Bvh4Q(i) => i.any_hit(ray, t_max),
         }
     }
 }

@@ -1,4 +1,7 @@
-//! Traversal of the 4-wide BVH ([`formats::Bvh4Node`]) with SIMD child tests.
+//! Traversal of the 4-wide BVH ([`formats::Bvh4Node`], or its quantised
+//! one-cache-line form [`formats::Bvh4QNode`], whose planes are decoded
+//! exactly as `origin + q * 2^exp` before the same slab test) with SIMD
+//! child tests.
 //!
 //! A wide node holds the boxes of its four children SoA, so one pass of
 //! 4-lane arithmetic gives the four slab tests. The slab test is pbrt-v4's
@@ -6,7 +9,7 @@
 //! the sign of the inverse direction, far distances are scaled by
 //! `1 + 2 gamma(3)`, and a NaN (origin on a slab plane of an axis the ray
 //! does not move along) leaves the interval unchanged. Hit children are
-//! visited near to far, and each is prefetched (a node's two cache lines or
+//! visited near to far, and each is prefetched (a node's cache lines or
 //! its leaf's triangles) as soon as the child test has found it: traversal
 //! waits on memory, and this overlaps the misses of the siblings visited
 //! later with the work on the first.
@@ -27,7 +30,7 @@
 use super::accel::{Hit, Intersector, LinearIntersector};
 use super::triangle::{intersect_sheared, ShearedRay, TriHit};
 use super::{gamma, Ray};
-use formats::{Bvh4Node, Triangle};
+use formats::{Bvh4Node, Bvh4QNode, Triangle};
 use glam::Vec3;
 
 /// Far slab distances are scaled by this so that rounding never culls a box
@@ -92,20 +95,77 @@ impl Simd {
     }
 }
 
+/// A 4-wide node layout the traversal reads: [`Bvh4Node`] (`f32` boxes,
+/// two cache lines) or [`Bvh4QNode`] (8-bit boxes, one line).
+pub trait WideNode: Copy + Sync + std::fmt::Debug {
+    /// Cache lines per node (prefetched when a child node is entered).
+    const LINES: usize;
+    /// The four child-box tests with `B`'s implementation.
+    fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 4]);
+    fn is_empty(&self, s: usize) -> bool;
+    fn child(&self, s: usize) -> u32;
+    fn count(&self, s: usize) -> u32;
+}
+
+impl WideNode for Bvh4Node {
+    const LINES: usize = 2;
+    #[inline(always)]
+    fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
+        B::test(self, ray, limit)
+    }
+    #[inline(always)]
+    fn is_empty(&self, s: usize) -> bool {
+        self.is_empty_slot(s)
+    }
+    #[inline(always)]
+    fn child(&self, s: usize) -> u32 {
+        self.child[s]
+    }
+    #[inline(always)]
+    fn count(&self, s: usize) -> u32 {
+        self.count[s]
+    }
+}
+
+impl WideNode for Bvh4QNode {
+    const LINES: usize = 1;
+    #[inline(always)]
+    fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
+        B::test_q(self, ray, limit)
+    }
+    #[inline(always)]
+    fn is_empty(&self, s: usize) -> bool {
+        self.is_empty_slot(s)
+    }
+    #[inline(always)]
+    fn child(&self, s: usize) -> u32 {
+        self.child[s]
+    }
+    #[inline(always)]
+    fn count(&self, s: usize) -> u32 {
+        self.count[s] as u32
+    }
+}
+
 /// Traverses a 4-wide BVH over the blob's triangles.
 #[derive(Clone, Copy, Debug)]
-pub struct Bvh4Intersector<'a> {
+pub struct Wide4Intersector<'a, N: WideNode> {
     pub triangles: &'a [Triangle],
-    pub nodes: &'a [Bvh4Node],
+    pub nodes: &'a [N],
     simd: Simd,
 }
 
-impl<'a> Bvh4Intersector<'a> {
+/// The traversal of `f32` 4-wide nodes.
+pub type Bvh4Intersector<'a> = Wide4Intersector<'a, Bvh4Node>;
+/// The traversal of quantised 4-wide nodes.
+pub type Bvh4QIntersector<'a> = Wide4Intersector<'a, Bvh4QNode>;
+
+impl<'a, N: WideNode> Wide4Intersector<'a, N> {
     /// With the best child test this CPU supports. `nodes` must be valid
     /// for `triangles` (as `formats::Blob::parse` checks them); an empty
     /// `nodes` hits nothing.
-    pub fn new(triangles: &'a [Triangle], nodes: &'a [Bvh4Node]) -> Bvh4Intersector<'a> {
-        Bvh4Intersector {
+    pub fn new(triangles: &'a [Triangle], nodes: &'a [N]) -> Wide4Intersector<'a, N> {
+        Wide4Intersector {
             triangles,
             nodes,
             simd: Simd::detect(),
@@ -115,10 +175,10 @@ impl<'a> Bvh4Intersector<'a> {
     /// With the given child test, if this CPU supports it.
     pub fn with_simd(
         triangles: &'a [Triangle],
-        nodes: &'a [Bvh4Node],
+        nodes: &'a [N],
         simd: Simd,
-    ) -> Option<Bvh4Intersector<'a>> {
-        simd.is_available().then_some(Bvh4Intersector {
+    ) -> Option<Wide4Intersector<'a, N>> {
+        simd.is_available().then_some(Wide4Intersector {
             triangles,
             nodes,
             simd,
@@ -137,7 +197,7 @@ impl<'a> Bvh4Intersector<'a> {
     }
 }
 
-impl Intersector for Bvh4Intersector<'_> {
+impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
     fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         #[cfg(target_arch = "x86_64")]
         match self.simd {
@@ -148,7 +208,7 @@ impl Intersector for Bvh4Intersector<'_> {
             Simd::Avx2 => return unsafe { x86::closest_avx2(self, ray, t_max) },
             Simd::Scalar => {}
         }
-        closest::<Scalar>(self, ray, t_max)
+        closest::<Scalar, N>(self, ray, t_max)
     }
 
     fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
@@ -160,7 +220,7 @@ impl Intersector for Bvh4Intersector<'_> {
             Simd::Avx2 => return unsafe { x86::any_avx2(self, ray, t_max) },
             Simd::Scalar => {}
         }
-        any::<Scalar>(self, ray, t_max)
+        any::<Scalar, N>(self, ray, t_max)
     }
 }
 
@@ -196,6 +256,9 @@ impl SlabRay4 {
 /// distance (meaningful only for set bits).
 pub trait ChildBoxes {
     fn test(node: &Bvh4Node, ray: &SlabRay4, limit: f32) -> (u32, [f32; 4]);
+    /// The same on decoded quantised boxes (`origin + q * 2^exp`, in that
+    /// order, as [`Bvh4QNode::slot_box`]).
+    fn test_q(node: &Bvh4QNode, ray: &SlabRay4, limit: f32) -> (u32, [f32; 4]);
 }
 
 /// The plain `f32` child test.
@@ -214,6 +277,27 @@ impl ChildBoxes for Scalar {
                 let near = (p[r.near[a] + i] - r.o[a]) * r.inv_d[a];
                 let far = (p[r.far[a] + i] - r.o[a]) * r.inv_d[a] * FAR_SCALE;
                 // As `maxps`/`minps`: the second operand when either is NaN.
+                t0 = if near > t0 { near } else { t0 };
+                t1 = if far < t1 { far } else { t1 };
+            }
+            *ti = t0;
+            mask |= ((t0 <= t1) as u32) << i;
+        }
+        (mask, t)
+    }
+
+    #[inline(always)]
+    fn test_q(node: &Bvh4QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
+        let mut mask = 0;
+        let mut t = [0.0f32; 4];
+        let scale = [node.scale(0), node.scale(1), node.scale(2)];
+        for (i, ti) in t.iter_mut().enumerate() {
+            let mut t0 = 0.0f32;
+            let mut t1 = limit;
+            for (a, &step) in scale.iter().enumerate() {
+                let plane = |at: usize| node.origin[a] + node.q[at + i] as f32 * step;
+                let near = (plane(r.near[a]) - r.o[a]) * r.inv_d[a];
+                let far = (plane(r.far[a]) - r.o[a]) * r.inv_d[a] * FAR_SCALE;
                 t0 = if near > t0 { near } else { t0 };
                 t1 = if far < t1 { far } else { t1 };
             }
@@ -260,6 +344,41 @@ impl ChildBoxes for Sse {
         };
         (mask, t)
     }
+
+    #[inline(always)]
+    fn test_q(node: &Bvh4QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
+        use std::arch::x86_64::*;
+        let mut t = [0.0f32; 4];
+        let word = |at: usize| u32::from_le_bytes([0, 1, 2, 3].map(|k| node.q[at + k])) as i32;
+        // Safety: SSE and SSE2 are part of the x86_64 baseline, so these
+        // intrinsics run on every x86_64 CPU; the only memory access is
+        // the store of the 4 floats of `t` (`storeu` needs no alignment).
+        let mask = unsafe {
+            let zero = _mm_setzero_si128();
+            // 4 bytes of `q` widened to 4 exact floats.
+            let load = |at: usize| {
+                let b = _mm_cvtsi32_si128(word(at));
+                _mm_cvtepi32_ps(_mm_unpacklo_epi16(_mm_unpacklo_epi8(b, zero), zero))
+            };
+            let scale = _mm_set1_ps(FAR_SCALE);
+            let mut t0 = _mm_setzero_ps();
+            let mut t1 = _mm_set1_ps(limit);
+            for a in 0..3 {
+                let org = _mm_set1_ps(node.origin[a]);
+                let step = _mm_set1_ps(node.scale(a));
+                let plane = |at: usize| _mm_add_ps(org, _mm_mul_ps(load(at), step));
+                let o = _mm_set1_ps(r.o[a]);
+                let inv = _mm_set1_ps(r.inv_d[a]);
+                let near = _mm_mul_ps(_mm_sub_ps(plane(r.near[a]), o), inv);
+                let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(plane(r.far[a]), o), inv), scale);
+                t0 = _mm_max_ps(near, t0);
+                t1 = _mm_min_ps(far, t1);
+            }
+            _mm_storeu_ps(t.as_mut_ptr(), t0);
+            _mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32
+        };
+        (mask, t)
+    }
 }
 
 /// Entry points compiled with SSE4.1 or AVX2 enabled.
@@ -270,29 +389,45 @@ mod x86 {
     /// # Safety
     /// The CPU must support SSE4.1.
     #[target_feature(enable = "sse4.1")]
-    pub(super) unsafe fn closest_sse41(b: &Bvh4Intersector, ray: &Ray, t_max: f32) -> Option<Hit> {
-        closest::<Sse>(b, ray, t_max)
+    pub(super) unsafe fn closest_sse41<N: WideNode>(
+        b: &Wide4Intersector<N>,
+        ray: &Ray,
+        t_max: f32,
+    ) -> Option<Hit> {
+        closest::<Sse, N>(b, ray, t_max)
     }
 
     /// # Safety
     /// The CPU must support AVX2.
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn closest_avx2(b: &Bvh4Intersector, ray: &Ray, t_max: f32) -> Option<Hit> {
-        closest::<Sse>(b, ray, t_max)
+    pub(super) unsafe fn closest_avx2<N: WideNode>(
+        b: &Wide4Intersector<N>,
+        ray: &Ray,
+        t_max: f32,
+    ) -> Option<Hit> {
+        closest::<Sse, N>(b, ray, t_max)
     }
 
     /// # Safety
     /// The CPU must support SSE4.1.
     #[target_feature(enable = "sse4.1")]
-    pub(super) unsafe fn any_sse41(b: &Bvh4Intersector, ray: &Ray, t_max: f32) -> bool {
-        any::<Sse>(b, ray, t_max)
+    pub(super) unsafe fn any_sse41<N: WideNode>(
+        b: &Wide4Intersector<N>,
+        ray: &Ray,
+        t_max: f32,
+    ) -> bool {
+        any::<Sse, N>(b, ray, t_max)
     }
 
     /// # Safety
     /// The CPU must support AVX2.
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn any_avx2(b: &Bvh4Intersector, ray: &Ray, t_max: f32) -> bool {
-        any::<Sse>(b, ray, t_max)
+    pub(super) unsafe fn any_avx2<N: WideNode>(
+        b: &Wide4Intersector<N>,
+        ray: &Ray,
+        t_max: f32,
+    ) -> bool {
+        any::<Sse, N>(b, ray, t_max)
     }
 }
 
@@ -316,9 +451,9 @@ fn prefetch<T>(p: *const T, lines: usize) {
 /// Prefetches the record a hit child slot points at: a node's two lines,
 /// or the lines of a leaf's triangles.
 #[inline(always)]
-fn prefetch_child(bvh: &Bvh4Intersector, child: u32, count: u32) {
+fn prefetch_child<N: WideNode>(bvh: &Wide4Intersector<N>, child: u32, count: u32) {
     if count == 0 {
-        prefetch(bvh.nodes.as_ptr().wrapping_add(child as usize), 2);
+        prefetch(bvh.nodes.as_ptr().wrapping_add(child as usize), N::LINES);
     } else {
         let bytes = count as usize * std::mem::size_of::<Triangle>();
         let p = bvh.triangles.as_ptr().wrapping_add(child as usize);
@@ -353,7 +488,11 @@ const ROOT: Entry = Entry {
 };
 
 #[inline(always)]
-fn closest<B: ChildBoxes>(bvh: &Bvh4Intersector, ray: &Ray, t_max: f32) -> Option<Hit> {
+fn closest<B: ChildBoxes, N: WideNode>(
+    bvh: &Wide4Intersector<N>,
+    ray: &Ray,
+    t_max: f32,
+) -> Option<Hit> {
     let nodes = bvh.nodes;
     let sheared = ShearedRay::new(ray)?;
     if nodes.is_empty() {
@@ -387,19 +526,19 @@ fn closest<B: ChildBoxes>(bvh: &Bvh4Intersector, ray: &Ray, t_max: f32) -> Optio
             }
         } else {
             let node = &nodes[cur.child as usize];
-            let (mut mask, t) = B::test(node, &slab, cull);
+            let (mut mask, t) = node.test::<B>(&slab, cull);
             // Hit children sorted near to far (stable: slot order on ties).
             let mut hits = [ROOT; 4];
             let mut n = 0;
             while mask != 0 {
                 let s = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                if node.is_empty_slot(s) {
+                if node.is_empty(s) {
                     continue;
                 }
                 let e = Entry {
-                    child: node.child[s],
-                    count: node.count[s],
+                    child: node.child(s),
+                    count: node.count(s),
                     t: t[s],
                 };
                 prefetch_child(bvh, e.child, e.count);
@@ -437,7 +576,7 @@ fn closest<B: ChildBoxes>(bvh: &Bvh4Intersector, ray: &Ray, t_max: f32) -> Optio
 }
 
 #[inline(always)]
-fn any<B: ChildBoxes>(bvh: &Bvh4Intersector, ray: &Ray, t_max: f32) -> bool {
+fn any<B: ChildBoxes, N: WideNode>(bvh: &Wide4Intersector<N>, ray: &Ray, t_max: f32) -> bool {
     let nodes = bvh.nodes;
     let Some(sheared) = ShearedRay::new(ray) else {
         return false;
@@ -452,19 +591,19 @@ fn any<B: ChildBoxes>(bvh: &Bvh4Intersector, ray: &Ray, t_max: f32) -> bool {
     let mut cur = 0u32;
     loop {
         let node = &nodes[cur as usize];
-        let (mut mask, _) = B::test(node, &slab, cull);
+        let (mut mask, _) = node.test::<B>(&slab, cull);
         let mut m = mask;
         while m != 0 {
             let s = m.trailing_zeros() as usize;
             m &= m - 1;
-            if !node.is_empty_slot(s) {
-                prefetch_child(bvh, node.child[s], node.count[s]);
+            if !node.is_empty(s) {
+                prefetch_child(bvh, node.child(s), node.count(s));
             }
         }
         while mask != 0 {
             let s = mask.trailing_zeros() as usize;
             mask &= mask - 1;
-            let (child, count) = (node.child[s], node.count[s]);
+            let (child, count) = (node.child(s), node.count(s));
             if count > 0 {
                 // Leaves at once: a shadow ray stops at its first hit.
                 let first = child as usize;
@@ -475,7 +614,7 @@ fn any<B: ChildBoxes>(bvh: &Bvh4Intersector, ray: &Ray, t_max: f32) -> bool {
                 {
                     return true;
                 }
-            } else if !node.is_empty_slot(s) {
+            } else if !node.is_empty(s) {
                 if sp == STACK {
                     return bvh.linear().any_hit(ray, t_max);
                 }
@@ -497,6 +636,13 @@ mod tests {
     use crate::sampling::Rng;
     use crate::testutil::{build_bvh, SceneBuilder};
     use formats::{AlignedBuf, Blob, BlobWriter, BvhNode, SectionKind, BVH4_EMPTY};
+
+    /// `wide` quantised node for node (every test node quantises).
+    fn quantised(wide: &[Bvh4Node]) -> Vec<Bvh4QNode> {
+        wide.iter()
+            .map(|n| Bvh4QNode::quantise(n).unwrap())
+            .collect()
+    }
     use scenec::accel_wide::collapse4;
 
     /// Every child test this CPU can run.
@@ -569,13 +715,19 @@ mod tests {
         (Ray::new(o, d), t_max)
     }
 
-    /// Checks every child test against the linear intersector on `rays`;
-    /// returns how many hit.
+    /// Checks every child test, on `wide` and on its quantisation, against
+    /// the linear intersector on `rays`; returns how many hit.
     fn agree(tris: &[Triangle], wide: &[Bvh4Node], rays: &[(Ray, f32)]) -> usize {
+        let q = quantised(wide);
+        agree_nodes(tris, &q, rays);
+        agree_nodes(tris, wide, rays)
+    }
+
+    fn agree_nodes<N: WideNode>(tris: &[Triangle], wide: &[N], rays: &[(Ray, f32)]) -> usize {
         let lin = LinearIntersector { triangles: tris };
         let mut hits = 0;
         for simd in all_simd() {
-            let bvh = Bvh4Intersector::with_simd(tris, wide, simd).unwrap();
+            let bvh = Wide4Intersector::with_simd(tris, wide, simd).unwrap();
             hits = 0;
             for (ray, t_max) in rays {
                 let a = lin.closest_hit(ray, *t_max);
@@ -775,6 +927,20 @@ mod tests {
             assert_eq!(m0, m1, "{node:?} {ray:?} {limit}");
             for s in (0..4).filter(|s| m0 >> s & 1 == 1) {
                 assert_eq!(t0[s].to_bits(), t1[s].to_bits());
+            }
+            // The quantised node: scalar equals SSE, and every box the
+            // exact node enters, the outward-rounded one enters no later.
+            if let Some(q) = Bvh4QNode::quantise(&node) {
+                let (m2, t2) = Scalar::test_q(&q, &ray, limit);
+                let (m3, t3) = Sse::test_q(&q, &ray, limit);
+                assert_eq!(m2, m3, "{q:?} {ray:?} {limit}");
+                for s in (0..4).filter(|s| m2 >> s & 1 == 1) {
+                    assert_eq!(t2[s].to_bits(), t3[s].to_bits());
+                }
+                for s in (0..4).filter(|s| m0 >> s & 1 == 1) {
+                    assert_eq!(m2 >> s & 1, 1, "{q:?} {node:?} {ray:?} {limit}");
+                    assert!(t2[s] <= t0[s]);
+                }
             }
             // Empty slots are never entered.
             for s in (0..4).filter(|&s| node.child[s] == BVH4_EMPTY) {
