@@ -570,30 +570,14 @@ impl<'a> Blob<'a> {
                 if node.is_empty_slot(s) {
                     continue;
                 }
-                let (min, max) = node.slot_box(s);
-                if !min.iter().chain(&max).all(|x| x.is_finite()) || (0..3).any(|a| min[a] > max[a])
-                {
-                    return Err(bad(i, s, "has a non-finite or inverted box"));
-                }
-                let child = node.child[s] as usize;
-                if node.count[s] == 0 {
-                    if child <= i || child >= nodes.len() || referenced[child] {
-                        return Err(bad(i, s, "has an invalid child"));
-                    }
-                    referenced[child] = true;
-                    continue;
-                }
-                let end = child
-                    .checked_add(node.count[s] as usize)
-                    .filter(|&end| end <= ntri)
-                    .ok_or_else(|| bad(i, s, "has a triangle range past the end"))?;
-                for t in child..end {
-                    let (word, bit) = (t / 64, 1u64 << (t % 64));
-                    if covered[word] & bit != 0 {
-                        return Err(bad(i, s, &format!("holds triangle {t}, already in a leaf")));
-                    }
-                    covered[word] |= bit;
-                }
+                let slot = Slot {
+                    node: i,
+                    slot: s,
+                    bounds: node.slot_box(s),
+                    child: node.child[s],
+                    count: node.count[s],
+                };
+                slot.check(nodes.len(), ntri, &mut referenced, &mut covered, &bad)?;
             }
         }
         if let Some(t) = (0..ntri).find(|&t| covered[t / 64] & (1 << (t % 64)) == 0) {
@@ -636,30 +620,14 @@ impl Blob<'_> {
                 if empty {
                     continue;
                 }
-                let (min, max) = node.slot_box(s);
-                if !min.iter().chain(&max).all(|x| x.is_finite()) || (0..3).any(|a| min[a] > max[a])
-                {
-                    return Err(bad(i, s, "has a non-finite or inverted box"));
-                }
-                let child = node.child[s] as usize;
-                if node.count[s] == 0 {
-                    if child <= i || child >= nodes.len() || referenced[child] {
-                        return Err(bad(i, s, "has an invalid child"));
-                    }
-                    referenced[child] = true;
-                    continue;
-                }
-                let end = child
-                    .checked_add(node.count[s] as usize)
-                    .filter(|&end| end <= ntri)
-                    .ok_or_else(|| bad(i, s, "has a triangle range past the end"))?;
-                for t in child..end {
-                    let (word, bit) = (t / 64, 1u64 << (t % 64));
-                    if covered[word] & bit != 0 {
-                        return Err(bad(i, s, &format!("holds triangle {t}, already in a leaf")));
-                    }
-                    covered[word] |= bit;
-                }
+                let slot = Slot {
+                    node: i,
+                    slot: s,
+                    bounds: node.slot_box(s),
+                    child: node.child[s],
+                    count: u32::from(node.count[s]),
+                };
+                slot.check(nodes.len(), ntri, &mut referenced, &mut covered, &bad)?;
             }
         }
         if let Some(t) = (0..ntri).find(|&t| covered[t / 64] & (1 << (t % 64)) == 0) {
@@ -684,6 +652,55 @@ pub struct BvhStats {
     /// (one intersection each).
     pub sah_cost: f64,
     pub bytes: u64,
+}
+
+/// One used slot of a 4-wide node (either layout), as the validator sees it.
+struct Slot {
+    node: usize,
+    slot: usize,
+    bounds: ([f32; 3], [f32; 3]),
+    child: u32,
+    count: u32,
+}
+
+impl Slot {
+    /// A finite, non-inverted box; an interior child strictly after its
+    /// node, in range and referenced once; a leaf range in bounds whose
+    /// triangles no other leaf holds (marked in `covered`).
+    fn check(
+        &self,
+        n_nodes: usize,
+        ntri: usize,
+        referenced: &mut [bool],
+        covered: &mut [u64],
+        bad: &dyn Fn(usize, usize, &str) -> BlobError,
+    ) -> Result<(), BlobError> {
+        let (i, s) = (self.node, self.slot);
+        let (min, max) = self.bounds;
+        if !min.iter().chain(&max).all(|x| x.is_finite()) || (0..3).any(|a| min[a] > max[a]) {
+            return Err(bad(i, s, "has a non-finite or inverted box"));
+        }
+        let child = self.child as usize;
+        if self.count == 0 {
+            if child <= i || child >= n_nodes || referenced[child] {
+                return Err(bad(i, s, "has an invalid child"));
+            }
+            referenced[child] = true;
+            return Ok(());
+        }
+        let end = child
+            .checked_add(self.count as usize)
+            .filter(|&end| end <= ntri)
+            .ok_or_else(|| bad(i, s, "has a triangle range past the end"))?;
+        for t in child..end {
+            let (word, bit) = (t / 64, 1u64 << (t % 64));
+            if covered[word] & bit != 0 {
+                return Err(bad(i, s, &format!("holds triangle {t}, already in a leaf")));
+            }
+            covered[word] |= bit;
+        }
+        Ok(())
+    }
 }
 
 /// Half the surface area of a box (0 for an empty one), in f64.
