@@ -209,33 +209,24 @@ impl<'a> Blob<'a> {
         let get = |kind: SectionKind| found[kind as usize];
         let need = |kind: SectionKind| get(kind).ok_or(BlobError::MissingSection(kind.name()));
         let manifest = decode_manifest(need(SectionKind::Manifest)?)?;
-        let empty: &[u8] = &[];
+        // Sections a blob may leave out are empty slices.
+        fn optional_in<'b, T: bytemuck::Pod>(
+            found: &[Option<&'b [u8]>],
+            kind: SectionKind,
+        ) -> Result<&'b [T], BlobError> {
+            found[kind as usize].map_or(Ok(&[]), |bytes| cast(bytes, kind))
+        }
         let blob = Blob {
             header,
             features: FeatureSet(header.features),
             triangles: cast(need(SectionKind::Triangles)?, SectionKind::Triangles)?,
             shading: cast(need(SectionKind::Shading)?, SectionKind::Shading)?,
             tri_info: cast(need(SectionKind::TriInfo)?, SectionKind::TriInfo)?,
-            bvh_nodes: cast(
-                get(SectionKind::BvhNodes).unwrap_or(empty),
-                SectionKind::BvhNodes,
-            )?,
-            bvh4_nodes: cast(
-                get(SectionKind::Bvh4Nodes).unwrap_or(empty),
-                SectionKind::Bvh4Nodes,
-            )?,
-            bvh4q_nodes: cast(
-                get(SectionKind::Bvh4QNodes).unwrap_or(empty),
-                SectionKind::Bvh4QNodes,
-            )?,
-            emitter_tris: cast(
-                get(SectionKind::EmitterTris).unwrap_or(empty),
-                SectionKind::EmitterTris,
-            )?,
-            texels: cast(
-                get(SectionKind::Texels).unwrap_or(empty),
-                SectionKind::Texels,
-            )?,
+            bvh_nodes: optional_in(&found, SectionKind::BvhNodes)?,
+            bvh4_nodes: optional_in(&found, SectionKind::Bvh4Nodes)?,
+            bvh4q_nodes: optional_in(&found, SectionKind::Bvh4QNodes)?,
+            emitter_tris: optional_in(&found, SectionKind::EmitterTris)?,
+            texels: optional_in(&found, SectionKind::Texels)?,
             manifest,
             sections,
         };

@@ -182,30 +182,10 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
     };
     let _ = writeln!(s, "  intersector  {intersector}");
     if !blob.bvh_nodes.is_empty() {
-        let b = formats::blob::bvh_stats(blob.bvh_nodes);
-        let _ = writeln!(
-            s,
-            "  bvh          {} nodes ({}), {} leaves of up to {} triangles, max depth {}, SAH cost {:.2}",
-            b.nodes,
-            bytes(b.bytes),
-            b.leaves,
-            b.max_leaf,
-            b.max_depth,
-            b.sah_cost
-        );
+        bvh_line(&mut s, "bvh ", &formats::blob::bvh_stats(blob.bvh_nodes));
     }
     if !blob.bvh4_nodes.is_empty() {
-        let b = formats::blob::bvh4_stats(blob.bvh4_nodes);
-        let _ = writeln!(
-            s,
-            "  bvh4         {} nodes ({}), {} leaves of up to {} triangles, max depth {}, SAH cost {:.2}",
-            b.nodes,
-            bytes(b.bytes),
-            b.leaves,
-            b.max_leaf,
-            b.max_depth,
-            b.sah_cost
-        );
+        bvh_line(&mut s, "bvh4", &formats::blob::bvh4_stats(blob.bvh4_nodes));
     }
     if !blob.bvh4q_nodes.is_empty() {
         let _ = writeln!(
@@ -222,6 +202,20 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
         let _ = writeln!(s, "  bounds       {} - {}", v3(b.min), v3(b.max));
     }
     s
+}
+
+/// One `kernel info` line describing a BVH section.
+fn bvh_line(s: &mut String, label: &str, b: &formats::blob::BvhStats) {
+    let _ = writeln!(
+        s,
+        "  {label}         {} nodes ({}), {} leaves of up to {} triangles, max depth {}, SAH cost {:.2}",
+        b.nodes,
+        bytes(b.bytes),
+        b.leaves,
+        b.max_leaf,
+        b.max_depth,
+        b.sah_cost
+    );
 }
 
 #[cfg(test)]
