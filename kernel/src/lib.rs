@@ -43,6 +43,8 @@ pub mod shading;
 pub mod trace;
 
 #[cfg(test)]
+mod chi2;
+#[cfg(test)]
 pub(crate) mod testutil;
 
 /// Any error the kernel reports, with the exit code it maps to.

@@ -13,9 +13,9 @@
 use crate::geometry::{
     hit_point, spawn_ray, spawn_ray_to, spawn_ray_to_point, Intersector, Ray, SHADOW_EPSILON,
 };
-use crate::sampling::{sample_cdf, sample_uniform_triangle, Rng};
+use crate::sampling::{power_heuristic, sample_cdf, sample_uniform_triangle, Rng};
 use crate::shading::frame::normalize_or;
-use crate::shading::{Bsdf, SurfacePoint};
+use crate::shading::{Bsdf, LobeSet, SurfacePoint};
 use formats::{Blob, Light};
 use glam::Vec3;
 use std::f32::consts::PI;
@@ -30,6 +30,20 @@ pub struct LightSample {
     /// The shadow ray and its parameter range `(0, t_max]`.
     pub shadow: Ray,
     pub t_max: f32,
+    /// For an area light, the solid-angle density of a point sampled on it
+    /// as the multiple importance sampling weights see it (`d^2 / (cos A)`,
+    /// the same on both sides: [`area_solid_angle_pdf`]); `None` for the
+    /// lights no other strategy can hit (point, spot, directional).
+    pub mis_pdf: Option<f32>,
+}
+
+/// The solid-angle density, seen from distance `d` at cosine `cos_light`
+/// to the emitter's normal, of uniform area sampling of an emitter of total
+/// area `area`: `d^2 / (cos_light * area)`. Area sampling picks triangles
+/// by area, so this is the density of every point of the light.
+pub fn area_solid_angle_pdf(area: f32, d: f32, cos_light: f32) -> Option<f32> {
+    let pdf = d * d / (cos_light * area);
+    (cos_light > 0.0 && area > 0.0 && pdf.is_finite() && pdf > 0.0).then_some(pdf)
 }
 
 /// `a0 + a1 d + a2 d^2`.
@@ -84,6 +98,7 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
                 incident,
                 shadow: shadow_to(pos),
                 t_max: 1.0 - SHADOW_EPSILON,
+                mis_pdf: None,
             }
         }
         Light::Spot {
@@ -106,6 +121,7 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
                 incident,
                 shadow: shadow_to(pos),
                 t_max: 1.0 - SHADOW_EPSILON,
+                mis_pdf: None,
             }
         }
         Light::Directional {
@@ -118,6 +134,7 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
                 incident: Vec3::from_array(irradiance),
                 shadow: spawn_ray(sp.p, sp.p_err, sp.ng, wi),
                 t_max: f32::INFINITY,
+                mis_pdf: None,
             }
         }
         Light::Area {
@@ -125,6 +142,7 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
             radiance,
             first,
             count,
+            area: light_area,
             ..
         } => {
             let tris = blob
@@ -157,6 +175,7 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
                 incident,
                 shadow: spawn_ray_to(sp.p, sp.p_err, sp.ng, q, q_err, n_light),
                 t_max: 1.0 - SHADOW_EPSILON,
+                mis_pdf: area_solid_angle_pdf(light_area, d, cos_light),
             }
         }
     };
@@ -175,20 +194,65 @@ pub fn emitted(blob: &Blob, sp: &SurfacePoint) -> Vec3 {
     }
 }
 
+/// An emitter reached by a ray that left a surface at distance `d`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EmitterHit {
+    /// `L d^2 / att(d)`: the radiance, with the light's attenuation in
+    /// place of the inverse-square law exactly as light sampling has it
+    /// (for `0 0 1` this is `L`).
+    pub radiance: Vec3,
+    /// The density light sampling would have given this point, in solid
+    /// angle ([`area_solid_angle_pdf`]), for the MIS weight.
+    pub light_pdf: f32,
+}
+
+/// The emission a surface-to-surface ray meets at `sp` (an area light's
+/// front face) after travelling `d`; `None` for other surfaces.
+pub fn emitted_along(blob: &Blob, sp: &SurfacePoint, d: f32) -> Option<EmitterHit> {
+    if !sp.is_emitter() || !sp.front {
+        return None;
+    }
+    let Some(&Light::Area {
+        radiance,
+        attenuation: att,
+        area,
+        ..
+    }) = blob.manifest.lights.get(sp.light as usize)
+    else {
+        return None;
+    };
+    let cos_light = sp.ng.dot(sp.wo);
+    let light_pdf = area_solid_angle_pdf(area, d, cos_light)?;
+    let radiance = attenuated(Vec3::from_array(radiance) * (d * d), att, d)?;
+    Some(EmitterHit {
+        radiance,
+        light_pdf,
+    })
+}
+
 /// Counts of one direct-lighting estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct DirectStats {
     pub shadow_rays: u64,
+    /// Light samples dropped because a value was NaN or infinite.
+    pub guarded: u64,
 }
 
 /// Direct light at `sp` from every light, one sample and one shadow ray
 /// each. Lights geometrically behind the surface (the side the ray did not
 /// arrive from) contribute nothing, whatever the shading normal says.
+///
+/// `mis`: the lobes a BSDF-sampled continuation ray will be drawn from, when
+/// one is traced and counts the emission it meets. Then an area light's
+/// contribution through those lobes is weighted by the power heuristic
+/// against that strategy, and the lobes outside the set keep weight 1;
+/// with `None` every contribution has weight 1.
 pub fn direct<I: Intersector>(
     blob: &Blob,
     accel: &I,
     sp: &SurfacePoint,
     bsdf: &Bsdf,
+    mis: Option<LobeSet>,
     rng: &mut Rng,
     stats: &mut DirectStats,
 ) -> Vec3 {
@@ -204,13 +268,25 @@ pub fn direct<I: Intersector>(
         if s.wi.dot(sp.ng) <= 0.0 {
             continue;
         }
-        let f = bsdf.eval_cos(sp.wo, s.wi);
-        if f == Vec3::ZERO || s.incident == Vec3::ZERO {
+        let mut f = bsdf.eval_cos(sp.wo, s.wi);
+        if let (Some(set), Some(light_pdf)) = (mis, s.mis_pdf) {
+            let f_set = bsdf.eval_cos_in(set, sp.wo, s.wi);
+            if f_set != Vec3::ZERO {
+                let w = power_heuristic(light_pdf, bsdf.pdf(set, sp.wo, s.wi));
+                f -= f_set * (1.0 - w);
+            }
+        }
+        if f.cmple(Vec3::ZERO).all() || s.incident == Vec3::ZERO {
+            continue;
+        }
+        let c = f.max(Vec3::ZERO) * s.incident;
+        if !c.is_finite() {
+            stats.guarded += 1;
             continue;
         }
         stats.shadow_rays += 1;
         if !accel.any_hit(&s.shadow, s.t_max) {
-            sum += f * s.incident;
+            sum += c;
         }
     }
     sum
@@ -350,7 +426,7 @@ mod tests {
         );
         materials.bsdf(&sp, &mut bsdf);
         assert_eq!(
-            direct(&blob, &accel, &sp, &bsdf, &mut rng, &mut stats),
+            direct(&blob, &accel, &sp, &bsdf, None, &mut rng, &mut stats),
             Vec3::ZERO
         );
         assert_eq!(stats.shadow_rays, 1);
@@ -362,6 +438,6 @@ mod tests {
             &accel.closest_hit(&ray, f32::INFINITY).unwrap(),
         );
         materials.bsdf(&sp, &mut bsdf);
-        assert!(direct(&blob, &accel, &sp, &bsdf, &mut rng, &mut stats).x > 0.0);
+        assert!(direct(&blob, &accel, &sp, &bsdf, None, &mut rng, &mut stats).x > 0.0);
     }
 }

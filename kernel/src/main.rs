@@ -243,9 +243,13 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
     let secs = out.elapsed.as_secs_f64();
     if cli.stats {
         let s = &out.stats;
+        eprintln!("stats: samples/pixel    {}", out.spp);
         eprintln!("stats: camera rays      {}", s.camera_rays);
+        eprintln!("stats: bounce rays      {}", s.bounce_rays);
         eprintln!("stats: shadow rays      {}", s.shadow_rays);
-        eprintln!("stats: non-finite fixed {}", s.nonfinite_samples);
+        eprintln!("stats: non-finite fixed {} (samples replaced by black)", s.nonfinite_samples);
+        eprintln!("stats: guarded values   {} (light samples, path vertices dropped)", s.guarded);
+        eprintln!("stats: depth-capped     {} (paths stopped at 1024 hits)", s.depth_capped);
         eprintln!(
             "stats: render time      {secs:.3} s on {} threads",
             out.threads
@@ -262,10 +266,11 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
             0.0
         };
         eprintln!(
-            "kernel: {} {}x{} ({}, {} threads) in {secs:.2} s, {:.2} Mrays/s -> {}",
+            "kernel: {} {}x{} at {} spp ({}, {} threads) in {secs:.2} s, {:.2} Mrays/s -> {}",
             out.renderer,
             out.image.width,
             out.image.height,
+            out.spp,
             out.intersector,
             out.threads,
             mrays,

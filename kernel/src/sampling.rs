@@ -104,6 +104,96 @@ pub fn sample_cdf(len: usize, cdf: impl Fn(usize) -> f32, u: f32) -> Option<(usi
     Some((lo, cdf(lo) - prev))
 }
 
+/// A cosine-weighted direction in the hemisphere around `+z` (Malley's
+/// method over Shirley and Chiu's concentric disk, as pbrt-v4's
+/// `SampleCosineHemisphere`); its pdf is [`cosine_hemisphere_pdf`].
+pub fn sample_cosine_hemisphere(u: [f32; 2]) -> Vec3 {
+    let (ox, oy) = (2.0 * u[0] - 1.0, 2.0 * u[1] - 1.0);
+    let (r, theta) = if ox == 0.0 && oy == 0.0 {
+        (0.0, 0.0)
+    } else if ox.abs() > oy.abs() {
+        (ox, std::f32::consts::FRAC_PI_4 * (oy / ox))
+    } else {
+        (
+            oy,
+            std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (ox / oy),
+        )
+    };
+    let (x, y) = (r * theta.cos(), r * theta.sin());
+    Vec3::new(x, y, (1.0 - x * x - y * y).max(0.0).sqrt())
+}
+
+/// The solid-angle pdf of [`sample_cosine_hemisphere`]: `max(0, cos) / pi`.
+pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
+    cos_theta.max(0.0) * std::f32::consts::FRAC_1_PI
+}
+
+/// A direction around `+z` with density `(s + 1) / (2 pi) cos^s(a)` over the
+/// whole sphere (`a` the angle to `+z`): `cos a = u0^(1 / (s + 1))`.
+///
+/// `1 - cos a` is computed as `-expm1(ln(u0) / (s + 1))`, so that very
+/// sharp lobes (s = 1e6) keep their spread instead of rounding to `+z`.
+pub fn sample_phong_lobe(sharpness: f32, u: [f32; 2]) -> Vec3 {
+    let one_minus_cos = if u[0] > 0.0 {
+        (-(u[0].ln() / (sharpness + 1.0)).exp_m1()).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    let cos_a = 1.0 - one_minus_cos;
+    let sin_a = (one_minus_cos * (2.0 - one_minus_cos)).max(0.0).sqrt();
+    let phi = 2.0 * std::f32::consts::PI * u[1];
+    Vec3::new(sin_a * phi.cos(), sin_a * phi.sin(), cos_a)
+}
+
+/// The solid-angle pdf of [`sample_phong_lobe`] at `cos a`.
+pub fn phong_lobe_pdf(sharpness: f32, cos_a: f32) -> f32 {
+    if cos_a <= 0.0 {
+        return 0.0;
+    }
+    (sharpness + 1.0) * (0.5 * std::f32::consts::FRAC_1_PI) * cos_a.powf(sharpness)
+}
+
+/// `v`, given in the frame whose `z` axis is the unit `n`, in world space.
+pub fn to_world(n: Vec3, v: Vec3) -> Vec3 {
+    let (t, b) = crate::shading::frame::coordinate_system(n);
+    t * v.x + b * v.y + n * v.z
+}
+
+/// Veach's power heuristic (beta = 2) for one sample of a strategy with pdf
+/// `f` against another with pdf `g`.
+pub fn power_heuristic(f: f32, g: f32) -> f32 {
+    let (f2, g2) = (f * f, g * g);
+    if f2.is_infinite() {
+        return 1.0;
+    }
+    if f2 + g2 > 0.0 {
+        f2 / (f2 + g2)
+    } else {
+        0.0
+    }
+}
+
+/// Point `k` of Roberts' R2 sequence in `[0, 1)^2`, shifted by `offset`
+/// (a Cranley-Patterson rotation) and wrapped: low-discrepancy for every
+/// prefix, so any sample count is well stratified.
+pub fn r2(k: u32, offset: [f32; 2]) -> [f32; 2] {
+    // 1 / g and 1 / g^2, g the plastic number, in 0.64 fixed point.
+    const A1: u64 = 0xC13F_A9A9_02A6_328F;
+    const A2: u64 = 0x91E1_0DA5_C79E_7B1D;
+    let k = k as u64;
+    let wrap = |a: u64, o: f32| {
+        let x = (k.wrapping_mul(a) >> 40) as f32 * (1.0 / (1u64 << 24) as f32) + o;
+        let x = x - x.floor();
+        // Rounding can give exactly 1.0.
+        if x >= 1.0 {
+            0.0
+        } else {
+            x
+        }
+    };
+    [wrap(A1, offset[0]), wrap(A2, offset[1])]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

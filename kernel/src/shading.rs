@@ -17,6 +17,9 @@ pub mod frame;
 pub mod texture;
 
 use crate::geometry::{hit_point, Hit, Ray};
+use crate::sampling::{
+    cosine_hemisphere_pdf, phong_lobe_pdf, sample_cosine_hemisphere, sample_phong_lobe, to_world,
+};
 use formats::{
     Blob, BsdfNode, ColorSource, ScalarSource, NO_LIGHT, SHADING_HAS_NORMALS, SHADING_HAS_UVS,
 };
@@ -153,8 +156,13 @@ impl Lobe {
         match self.kind {
             LobeKind::Diffuse => self.albedo * FRAC_1_PI,
             LobeKind::Phong { sharpness: s } => {
-                let mirror = 2.0 * self.n.dot(wo) * self.n - wo;
-                let cos_a = mirror.dot(wi).max(0.0);
+                // Zero outside the hemisphere around the mirror direction,
+                // also at s = 0: the lobe's support is where its sampling
+                // density lives (docs/decisions.md).
+                let cos_a = self.mirror(wo).dot(wi).min(1.0);
+                if cos_a <= 0.0 {
+                    return Vec3::ZERO;
+                }
                 self.albedo * ((s + 2.0) / (2.0 * PI) * cos_a.powf(s))
             }
         }
@@ -185,6 +193,151 @@ impl Bsdf {
     /// Whether it reflects nothing (empty material or null material).
     pub fn is_black(&self) -> bool {
         self.lobes.is_empty()
+    }
+
+    /// [`Bsdf::eval_cos`] over the lobes of `set` only.
+    pub fn eval_cos_in(&self, set: LobeSet, wo: Vec3, wi: Vec3) -> Vec3 {
+        self.lobes
+            .iter()
+            .filter(|l| set.contains(l))
+            .fold(Vec3::ZERO, |acc, l| {
+                let cos = l.n.dot(wi);
+                if cos > 0.0 {
+                    acc + l.f(wo, wi) * cos
+                } else {
+                    acc
+                }
+            })
+    }
+
+    /// Whether `set` has a lobe to sample here.
+    pub fn can_sample(&self, set: LobeSet) -> bool {
+        self.lobes.iter().any(|l| set.contains(l))
+    }
+
+    /// The solid-angle density with which [`Bsdf::sample`] over `set`
+    /// returns `wi`: the lobes' densities mixed by their selection weights.
+    pub fn pdf(&self, set: LobeSet, wo: Vec3, wi: Vec3) -> f32 {
+        let (mut sum, mut total) = (0.0f32, 0.0f32);
+        for l in self.lobes.iter().filter(|l| set.contains(l)) {
+            let w = l.weight();
+            total += w;
+            sum += w * l.pdf(wo, wi);
+        }
+        if total > 0.0 {
+            sum / total
+        } else {
+            0.0
+        }
+    }
+
+    /// Samples a direction from the lobes of `set`: a lobe is chosen in
+    /// proportion to its mean albedo with `u_lobe`, then a direction from its
+    /// density with `u`. The weight is `sum_set f cos / pdf` (every lobe of
+    /// the set evaluated, with the mixture pdf), so that a sum of lobes is
+    /// one estimator. `None` when nothing can be sampled, or the direction
+    /// leaves the geometric side `ng` the ray arrived from (reflection only)
+    /// or carries nothing.
+    pub fn sample(
+        &self,
+        set: LobeSet,
+        wo: Vec3,
+        ng: Vec3,
+        u_lobe: f32,
+        u: [f32; 2],
+    ) -> Option<BsdfSample> {
+        let total: f32 = self
+            .lobes
+            .iter()
+            .filter(|l| set.contains(l))
+            .map(Lobe::weight)
+            .sum();
+        if total <= 0.0 || !total.is_finite() {
+            return None;
+        }
+        let mut pick = u_lobe * total;
+        let mut chosen = None;
+        for l in self.lobes.iter().filter(|l| set.contains(l)) {
+            chosen = Some(l);
+            pick -= l.weight();
+            if pick < 0.0 {
+                break;
+            }
+        }
+        let wi = chosen?.sample_dir(wo, u);
+        if wi.dot(ng) <= 0.0 || !wi.is_finite() {
+            return None;
+        }
+        let pdf = self.pdf(set, wo, wi);
+        let f = self.eval_cos_in(set, wo, wi);
+        if !(pdf > 0.0) || f == Vec3::ZERO {
+            return None;
+        }
+        let weight = f / pdf;
+        weight.is_finite().then_some(BsdfSample { wi, weight, pdf })
+    }
+}
+
+/// Which lobes a sampling strategy draws from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LobeSet {
+    /// Every lobe (path tracing).
+    All,
+    /// The phong lobes only (recursive ray tracing follows glossy reflection).
+    Glossy,
+}
+
+impl LobeSet {
+    pub fn contains(self, l: &Lobe) -> bool {
+        match self {
+            LobeSet::All => true,
+            LobeSet::Glossy => matches!(l.kind, LobeKind::Phong { .. }),
+        }
+    }
+}
+
+/// A direction sampled from a [`Bsdf`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BsdfSample {
+    pub wi: Vec3,
+    /// `f cos / pdf` over the sampled lobe set.
+    pub weight: Vec3,
+    /// Solid-angle density of `wi`.
+    pub pdf: f32,
+}
+
+impl Lobe {
+    /// The selection weight of this lobe in a sum: its mean albedo.
+    pub fn weight(&self) -> f32 {
+        (self.albedo.x + self.albedo.y + self.albedo.z) / 3.0
+    }
+
+    /// The mirror direction of `wo` about this lobe's normal.
+    pub fn mirror(&self, wo: Vec3) -> Vec3 {
+        2.0 * self.n.dot(wo) * self.n - wo
+    }
+
+    /// A direction from this lobe's own density: cosine-weighted around `n`
+    /// for diffuse, the phong lobe around the mirror direction for phong.
+    pub fn sample_dir(&self, wo: Vec3, u: [f32; 2]) -> Vec3 {
+        match self.kind {
+            LobeKind::Diffuse => to_world(self.n, sample_cosine_hemisphere(u)),
+            LobeKind::Phong { sharpness } => {
+                let axis = normalize_or(self.mirror(wo), self.n);
+                to_world(axis, sample_phong_lobe(sharpness, u))
+            }
+        }
+    }
+
+    /// The solid-angle density of [`Lobe::sample_dir`].
+    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        match self.kind {
+            LobeKind::Diffuse => cosine_hemisphere_pdf(self.n.dot(wi)),
+            LobeKind::Phong { sharpness } => {
+                let axis = normalize_or(self.mirror(wo), self.n);
+                phong_lobe_pdf(sharpness, axis.dot(wi).min(1.0))
+            }
+        }
     }
 }
 
@@ -544,7 +697,7 @@ mod surface_tests {
         materials.bsdf(&sp, &mut bsdf);
         let accel = Accel::new(&blob);
         let mut stats = DirectStats::default();
-        let l = direct(&blob, &accel, &sp, &bsdf, &mut Rng::new(0, 0), &mut stats);
+        let l = direct(&blob, &accel, &sp, &bsdf, None, &mut Rng::new(0, 0), &mut stats);
         assert_eq!(l, Vec3::ZERO);
         assert_eq!(stats.shadow_rays, 0);
     }

@@ -223,22 +223,42 @@ fn info_summarises_the_blob() {
 }
 
 #[test]
-fn unimplemented_renderer_exits_1() {
+fn path_tracing_gives_the_same_bytes_at_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = blob(
-        dir.path(),
+    for renderer in [
+        Renderer::Pathtracing {
+            samples_per_pixel: 4,
+            direct_only: false,
+        },
         Renderer::Pathtracing {
             samples_per_pixel: 4,
             direct_only: true,
         },
-    );
-    let out = dir.path().join("o.png");
-    let o = kernel(&[s(&scene), "-o", s(&out)]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(
-        stderr(&o).contains("renderer `pathtracing` is not implemented in this kernel yet"),
-        "{}",
-        stderr(&o)
-    );
-    assert!(!out.exists());
+        Renderer::RecursiveRaytracing {
+            max_depth: 3,
+            samples_per_pixel: 2,
+        },
+    ] {
+        let scene = blob(dir.path(), renderer);
+        let mut images = Vec::new();
+        for threads in ["1", "2"] {
+            let out = dir.path().join(format!("o{threads}.pfm"));
+            let o = kernel(&[
+                s(&scene),
+                "-o",
+                s(&out),
+                "--threads",
+                threads,
+                "--spp",
+                "3",
+                "--seed",
+                "9",
+                "--stats",
+            ]);
+            assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+            assert!(stderr(&o).contains("camera rays"), "{}", stderr(&o));
+            images.push(std::fs::read(&out).unwrap());
+        }
+        assert_eq!(images[0], images[1], "{renderer:?}");
+    }
 }

@@ -7,9 +7,10 @@
 //! for bit whatever the number of threads. No value that is NaN or infinite
 //! reaches the film: such samples are replaced by black and counted.
 //!
-//! Implemented: `raycasting` ([`raycasting`]). `recursiveRaytracing` and
-//! `pathtracing` give [`RenderError::NotImplemented`].
+//! `raycasting` is [`raycasting`]; `recursiveRaytracing` and `pathtracing`
+//! are one path integrator, [`path`], configured per renderer.
 
+pub mod path;
 pub mod raycasting;
 
 use crate::film::Image;
@@ -38,19 +39,29 @@ pub struct RenderOptions {
 pub struct RenderStats {
     pub camera_rays: u64,
     pub shadow_rays: u64,
+    /// Rays continuing a path from a surface (BSDF-sampled).
+    pub bounce_rays: u64,
     /// Samples that were NaN or infinite and were replaced by black.
     pub nonfinite_samples: u64,
+    /// Light samples and path vertices dropped inside the integrator
+    /// because a value was NaN or infinite.
+    pub guarded: u64,
+    /// Paths stopped by the 1024-hit safety cap of `pathtracing`.
+    pub depth_capped: u64,
 }
 
 impl RenderStats {
     pub fn rays(&self) -> u64 {
-        self.camera_rays + self.shadow_rays
+        self.camera_rays + self.shadow_rays + self.bounce_rays
     }
 
     fn add(&mut self, o: &RenderStats) {
         self.camera_rays += o.camera_rays;
         self.shadow_rays += o.shadow_rays;
+        self.bounce_rays += o.bounce_rays;
         self.nonfinite_samples += o.nonfinite_samples;
+        self.guarded += o.guarded;
+        self.depth_capped += o.depth_capped;
     }
 }
 
@@ -62,6 +73,8 @@ pub struct RenderOutput {
     /// Wall time of the render proper (not loading or writing).
     pub elapsed: Duration,
     pub threads: usize,
+    /// Samples per pixel taken.
+    pub spp: u32,
     /// `raycasting`, ...
     pub renderer: &'static str,
     /// `linear` or `bvh`.
@@ -73,8 +86,6 @@ pub struct RenderOutput {
 /// Why a render could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
-    #[error("renderer `{0}` is not implemented in this kernel yet")]
-    NotImplemented(&'static str),
     #[error(transparent)]
     Material(#[from] MaterialError),
     #[error("cannot start {threads} render threads: {why}")]
@@ -94,21 +105,35 @@ pub fn renderer_name(r: &Renderer) -> &'static str {
 pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderError> {
     let renderer = renderer_name(&blob.manifest.renderer);
     let mut warnings = Vec::new();
-    match blob.manifest.renderer {
+    let path_config = match blob.manifest.renderer {
         Renderer::Raycasting => {
             if opts.spp.is_some_and(|s| s != 1) {
                 warnings.push("--spp is ignored by the raycasting renderer (one ray through each pixel centre)".into());
             }
+            None
         }
-        Renderer::RecursiveRaytracing { .. } | Renderer::Pathtracing { .. } => {
-            return Err(RenderError::NotImplemented(renderer));
-        }
-    }
+        Renderer::RecursiveRaytracing {
+            max_depth,
+            samples_per_pixel,
+        } => Some(path::PathConfig::recursive(
+            max_depth,
+            opts.spp.unwrap_or(samples_per_pixel),
+        )),
+        Renderer::Pathtracing {
+            samples_per_pixel,
+            direct_only,
+        } => Some(path::PathConfig::pathtracing(
+            opts.spp.unwrap_or(samples_per_pixel),
+            direct_only,
+        )),
+    };
     let scene = Scene::new(blob)?;
     let run = || {
         let start = Instant::now();
-        let (image, stats) =
-            render_tiles(&scene, opts, raycasting::Raycaster::new(&scene, opts.seed));
+        let (image, stats) = match path_config {
+            None => render_tiles(&scene, opts, raycasting::Raycaster::new(&scene, opts.seed)),
+            Some(c) => render_tiles(&scene, opts, path::PathTracer::new(&scene, opts.seed, c)),
+        };
         (image, stats, start.elapsed(), rayon::current_num_threads())
     };
     let (image, stats, elapsed, threads) = match opts.threads {
@@ -122,6 +147,19 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
             .install(run),
         None => run(),
     };
+    if stats.depth_capped > 0 {
+        warnings.push(format!(
+            "{} paths reached the safety cap of {} surface hits and were stopped there",
+            stats.depth_capped,
+            path::SAFETY_CAP
+        ));
+    }
+    if stats.guarded > 0 {
+        warnings.push(format!(
+            "{} light samples or path vertices were NaN or infinite and were dropped",
+            stats.guarded
+        ));
+    }
     if stats.nonfinite_samples > 0 {
         warnings.push(format!(
             "{} non-finite samples (NaN or infinite) were replaced by black",
@@ -133,6 +171,7 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
         stats,
         elapsed,
         threads,
+        spp: path_config.map_or(1, |c| c.spp),
         renderer,
         intersector: scene.accel.name(),
         warnings,
@@ -396,34 +435,6 @@ mod tests {
             out.stats.shadow_rays, 0,
             "a null material needs no shadow rays"
         );
-    }
-
-    #[test]
-    fn unimplemented_renderers_are_a_clear_error() {
-        for (r, name) in [
-            (
-                formats::Renderer::Pathtracing {
-                    samples_per_pixel: 4,
-                    direct_only: false,
-                },
-                "pathtracing",
-            ),
-            (
-                formats::Renderer::RecursiveRaytracing {
-                    max_depth: 2,
-                    samples_per_pixel: 1,
-                },
-                "recursiveRaytracing",
-            ),
-        ] {
-            let mut b = quad_with_point_light();
-            b.renderer = r;
-            let e = render_bytes(&b.finish(), &RenderOptions::default()).unwrap_err();
-            assert_eq!(
-                e.to_string(),
-                format!("renderer `{name}` is not implemented in this kernel yet")
-            );
-        }
     }
 
     #[test]

@@ -39,7 +39,7 @@ impl PixelRenderer for Raycaster<'_, '_> {
         let pixel = y as u64 * s.camera.width() as u64 + x as u64;
         let mut rng = Rng::for_sample(self.seed, pixel, 0);
         let mut ds = DirectStats::default();
-        radiance += direct(s.blob, &s.accel, &sp, bsdf, &mut rng, &mut ds);
+        radiance += direct(s.blob, &s.accel, &sp, bsdf, None, &mut rng, &mut ds);
         stats.shadow_rays += ds.shadow_rays;
         radiance
     }
