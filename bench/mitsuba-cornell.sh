@@ -122,4 +122,4 @@ json.dump(dict(images=images, spp=spp, ref_spp=ref_spp, width=w, height=h, mitsu
                times=f"{work}/times.jsonl", runs=runs, gallery="docs/gallery" if kiln else f"{work}/gallery"),
           open(f"{work}/manifest.json", "w"), indent=1)
 PY
-"$py" bench/mitsuba_cornell.py compare "$work/manifest.json"
+"$py" bench/mitsuba_cornell.py compare "$work/manifest.json" | tee "$work/report.md"

@@ -332,15 +332,39 @@ def blocks(a, k):
     return a[: h // k * k, : w // k * k].reshape(h // k, k, w // k, k, c).mean(axis=(1, 3))
 
 
+def block_test(imgs, x, y, ref, v0, spp, ref_spp, k=16):
+    """(relative difference of the means, its z per channel, block z map) of
+    X = (x-s1 + x-s2) / 2 against Y = (y-s1 + y-s2) / 2 or the reference.
+    A pixel's variance at spp comes from its seed pair: (a1 - a2)^2 / 2."""
+    g = lambda name: imgs[name].astype(np.float64)
+    if not all(f"{n}-s{s}" in imgs for n in (x, y or v0) for s in (1, 2)) or (ref and ref not in imgs):
+        return None, None, None
+    x1, x2 = g(f"{x}-s1"), g(f"{x}-s2")
+    X, vx = (x1 + x2) / 2, (x1 - x2) ** 2 / 4  # var of X per pixel
+    if ref:
+        m1, m2 = g(f"{v0}-s1"), g(f"{v0}-s2")
+        Y, vy = g(ref), (m1 - m2) ** 2 / 2 * spp / ref_spp
+    else:
+        y1, y2 = g(f"{y}-s1"), g(f"{y}-s2")
+        Y, vy = (y1 + y2) / 2, (y1 - y2) ** 2 / 4
+    n = k * k
+    z = (blocks(X, k) - blocks(Y, k)) / np.sqrt((blocks(vx, k) + blocks(vy, k)) / n + 1e-30)
+    N = X.shape[0] * X.shape[1]
+    mx, my = X.reshape(-1, 3).mean(0), Y.reshape(-1, 3).mean(0)
+    zm = (mx - my) / np.sqrt((vx.reshape(-1, 3).sum(0) + vy.reshape(-1, 3).sum(0)) / N ** 2)
+    return (mx - my) / my, zm, z
+
+
 def compare(manifest_path):
     """Figures from the renders listed in the manifest:
     - means per channel of each image and the relative difference of the
       means, kiln against Mitsuba and seed against seed;
     - relMSE (see `relmse`) between pairs: kiln s1/kiln s2, Mitsuba s1/s2,
       kiln/Mitsuba (both seed pairings), each against the high-spp reference;
-    - a block test: 16 x 16-pixel block means of (kiln - Mitsuba), divided by
-      the noise of that difference estimated from the seed pairs; |z| > 4
-      blocks are listed (a bias shows as a cluster; noise gives ~none);
+    - a block test (see `block_test`): 16 x 16-pixel block means of kiln -
+      Mitsuba and of each against the reference, in units of their standard
+      error from the seed-to-seed variance: a bias shows as large |z| in a
+      cluster of blocks, noise alone gives mean z^2 ~ 1 and ~no |z| > 4;
     - the timings; PNGs of kiln, Mitsuba, and their difference."""
     with open(manifest_path) as f:
         m = json.load(f)
@@ -396,26 +420,32 @@ def compare(manifest_path):
         expect = 0.5 * (floor_k + floor_m)
         P(f"kiln vs {v0}: relMSE {km:.5f}; expected from noise alone (mean of the two seed-vs-seed floors) "
           f"{expect:.5f}; ratio {km / expect:.3f} (1 = same image within noise)")
-        # Block test.
-        k = 16
-        d1 = blocks(imgs["kiln-s1"].astype(np.float64) - imgs[f"{v0}-s1"], k)
-        d2 = blocks(imgs["kiln-s2"].astype(np.float64) - imgs[f"{v0}-s2"], k)
-        nk = blocks(imgs["kiln-s1"].astype(np.float64) - imgs["kiln-s2"], k)
-        nm = blocks(imgs[f"{v0}-s1"].astype(np.float64) - imgs[f"{v0}-s2"], k)
-        # var(block mean of kiln - mitsuba) = (var_k + var_m); nk^2/2 estimates var_k, nm^2/2 var_m.
-        # Pool over the channels' own seed pairs; smooth over neighbouring blocks (3x3) for stability.
-        var = (nk ** 2 + nm ** 2) / 2
-        pad = np.pad(var, ((1, 1), (1, 1), (0, 0)), mode="edge")
-        var_s = sum(pad[i:i + var.shape[0], j:j + var.shape[1]] for i in range(3) for j in range(3)) / 9
-        z = (d1 + d2) / 2 / np.sqrt(var_s / 2 + 1e-30)
-        big = np.argwhere(np.abs(z) > 4)
-        P(f"block test ({k}x{k}-pixel blocks, {z.shape[0] * z.shape[1]} blocks x 3 channels): "
-          f"|z| > 4 in {len(big)}, |z| > 3 in {int((np.abs(z) > 3).sum())} "
-          f"(noise alone: ~0 and ~{0.0027 * z.size:.1f}); mean z R G B = "
-          + " ".join(f"{x:+.2f}" for x in z.reshape(-1, 3).mean(0)))
-        for by, bx, c in big[:20]:
-            P(f"  block x {bx * k}-{bx * k + k - 1}, y {by * k}-{by * k + k - 1}, {'RGB'[c]}: z {z[by, bx, c]:+.1f}, "
-              f"kiln {blocks(imgs['kiln-s1'], k)[by, bx, c]:.4f} vs {v0} {blocks(imgs[f'{v0}-s1'], k)[by, bx, c]:.4f}")
+        P()
+    tests = []
+    for v in m["mitsuba_variants"]:
+        tests.append((f"kiln vs {v}", "kiln", v, None))
+    if "ref" in imgs:
+        tests.append(("kiln vs reference", "kiln", None, "ref"))
+        for v in m["mitsuba_variants"]:
+            tests.append((f"{v} vs reference", v, None, "ref"))
+    rows = [(label, *block_test(imgs, x, y, r, v0, m["spp"], m.get("ref_spp") or 1))
+            for label, x, y, r in tests]
+    rows = [r for r in rows if r[1] is not None]
+    if rows:
+        P("Block test: 16 x 16-pixel block means of the difference (each side the mean of its two seeds),")
+        P("divided by their standard error from the per-pixel seed-to-seed variance; for the reference, the")
+        P(f"variance of {v0} scaled by spp / reference spp. Noise alone: mean z^2 ~ 1, |z| > 4 in ~0 blocks.")
+        P("Whole image: the same for the image means (z of the mean).")
+        P()
+        P("| test | rel. diff. of means R | G | B | z of the mean R | G | B | mean z^2 of blocks | blocks |z| > 3 | > 4 |")
+        P("|---|---|---|---|---|---|---|---|---|---|")
+        for label, rel, zm, z in rows:
+            P(f"| {label} | {rel[0]:+.3%} | {rel[1]:+.3%} | {rel[2]:+.3%} | {zm[0]:+.2f} | {zm[1]:+.2f} | {zm[2]:+.2f} | "
+              f"{np.mean(z ** 2):.2f} | {int((np.abs(z) > 3).sum())} | {int((np.abs(z) > 4).sum())} of {z.size} |")
+        P()
+        for label, rel, zm, z in rows:
+            for by, bx, c in np.argwhere(np.abs(z) > 4)[:10]:
+                P(f"  {label}: block x {bx * 16}-{bx * 16 + 15}, y {by * 16}-{by * 16 + 15}, {'RGB'[c]}: z {z[by, bx, c]:+.1f}")
         P()
     if m.get("times") and os.path.exists(m["times"]):
         timings(m, P)

@@ -247,9 +247,18 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
         eprintln!("stats: camera rays      {}", s.camera_rays);
         eprintln!("stats: bounce rays      {}", s.bounce_rays);
         eprintln!("stats: shadow rays      {}", s.shadow_rays);
-        eprintln!("stats: non-finite fixed {} (samples replaced by black)", s.nonfinite_samples);
-        eprintln!("stats: guarded values   {} (light samples, path vertices dropped)", s.guarded);
-        eprintln!("stats: depth-capped     {} (paths stopped at 1024 hits)", s.depth_capped);
+        eprintln!(
+            "stats: non-finite fixed {} (samples replaced by black)",
+            s.nonfinite_samples
+        );
+        eprintln!(
+            "stats: guarded values   {} (light samples, path vertices dropped)",
+            s.guarded
+        );
+        eprintln!(
+            "stats: depth-capped     {} (paths stopped at 1024 hits)",
+            s.depth_capped
+        );
         eprintln!(
             "stats: render time      {secs:.3} s on {} threads",
             out.threads

@@ -153,6 +153,28 @@ pub fn phong_lobe_pdf(sharpness: f32, cos_a: f32) -> f32 {
     (sharpness + 1.0) * (0.5 * std::f32::consts::FRAC_1_PI) * cos_a.powf(sharpness)
 }
 
+/// `cos^s(a)` of the angle `a` between the unit vectors `axis` and `w`,
+/// zero beyond 90 degrees. `1 - cos a` is taken as `|axis - w|^2 / 2`,
+/// which keeps its relative precision for tiny angles (a dot product in
+/// f32 loses it: at s = 1e6 one ulp of `cos a` changes `cos^s` by 6%),
+/// and the power as `exp(s ln(1 - (1 - cos a)))`.
+pub fn cos_pow_between(sharpness: f32, axis: Vec3, w: Vec3) -> f32 {
+    let one_minus_cos = 0.5 * (axis - w).length_squared();
+    if one_minus_cos >= 1.0 || !one_minus_cos.is_finite() {
+        return 0.0;
+    }
+    if sharpness == 0.0 {
+        return 1.0;
+    }
+    (sharpness * (-one_minus_cos).ln_1p()).exp()
+}
+
+/// [`phong_lobe_pdf`] between the lobe's unit `axis` and the unit `w`,
+/// with the precision of [`cos_pow_between`].
+pub fn phong_lobe_pdf_between(sharpness: f32, axis: Vec3, w: Vec3) -> f32 {
+    (sharpness + 1.0) * (0.5 * std::f32::consts::FRAC_1_PI) * cos_pow_between(sharpness, axis, w)
+}
+
 /// `v`, given in the frame whose `z` axis is the unit `n`, in world space.
 pub fn to_world(n: Vec3, v: Vec3) -> Vec3 {
     let (t, b) = crate::shading::frame::coordinate_system(n);

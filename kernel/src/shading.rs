@@ -18,7 +18,8 @@ pub mod texture;
 
 use crate::geometry::{hit_point, Hit, Ray};
 use crate::sampling::{
-    cosine_hemisphere_pdf, phong_lobe_pdf, sample_cosine_hemisphere, sample_phong_lobe, to_world,
+    cos_pow_between, cosine_hemisphere_pdf, phong_lobe_pdf_between, sample_cosine_hemisphere,
+    sample_phong_lobe, to_world,
 };
 use formats::{
     Blob, BsdfNode, ColorSource, ScalarSource, NO_LIGHT, SHADING_HAS_NORMALS, SHADING_HAS_UVS,
@@ -159,11 +160,8 @@ impl Lobe {
                 // Zero outside the hemisphere around the mirror direction,
                 // also at s = 0: the lobe's support is where its sampling
                 // density lives (docs/decisions.md).
-                let cos_a = self.mirror(wo).dot(wi).min(1.0);
-                if cos_a <= 0.0 {
-                    return Vec3::ZERO;
-                }
-                self.albedo * ((s + 2.0) / (2.0 * PI) * cos_a.powf(s))
+                let axis = normalize_or(self.mirror(wo), self.n);
+                self.albedo * ((s + 2.0) / (2.0 * PI) * cos_pow_between(s, axis, wi))
             }
         }
     }
@@ -270,7 +268,7 @@ impl Bsdf {
         }
         let pdf = self.pdf(set, wo, wi);
         let f = self.eval_cos_in(set, wo, wi);
-        if !(pdf > 0.0) || f == Vec3::ZERO {
+        if pdf.is_nan() || pdf <= 0.0 || f == Vec3::ZERO {
             return None;
         }
         let weight = f / pdf;
@@ -335,7 +333,7 @@ impl Lobe {
             LobeKind::Diffuse => cosine_hemisphere_pdf(self.n.dot(wi)),
             LobeKind::Phong { sharpness } => {
                 let axis = normalize_or(self.mirror(wo), self.n);
-                phong_lobe_pdf(sharpness, axis.dot(wi).min(1.0))
+                phong_lobe_pdf_between(sharpness, axis, wi)
             }
         }
     }
@@ -697,7 +695,15 @@ mod surface_tests {
         materials.bsdf(&sp, &mut bsdf);
         let accel = Accel::new(&blob);
         let mut stats = DirectStats::default();
-        let l = direct(&blob, &accel, &sp, &bsdf, None, &mut Rng::new(0, 0), &mut stats);
+        let l = direct(
+            &blob,
+            &accel,
+            &sp,
+            &bsdf,
+            None,
+            &mut Rng::new(0, 0),
+            &mut stats,
+        );
         assert_eq!(l, Vec3::ZERO);
         assert_eq!(stats.shadow_rays, 0);
     }

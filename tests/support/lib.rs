@@ -1,5 +1,7 @@
 //! Helpers shared by the end-to-end tests in `tests/`.
 
+pub mod mesh;
+
 use std::path::{Path, PathBuf};
 
 /// The XML files of a folder of the repository, sorted.

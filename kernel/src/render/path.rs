@@ -119,10 +119,7 @@ impl<'s, 'a> PathTracer<'s, 'a> {
         // the camera ray, whose emission counts in full).
         let mut prev_pdf: Option<f32> = None;
         let mut depth = 0u32;
-        loop {
-            let Some(hit) = s.accel.closest_hit(&ray, f32::INFINITY) else {
-                break;
-            };
+        while let Some(hit) = s.accel.closest_hit(&ray, f32::INFINITY) {
             let sp = SurfacePoint::new(s.blob, &ray, &hit);
             match prev_pdf {
                 None => l += beta * emitted(s.blob, &sp),
