@@ -171,6 +171,39 @@ fn phong_never_reflects_more_than_it_receives() {
     }
 }
 
+/// `recursiveRaytracing` follows the glossy part for `maxDepth` hits after
+/// the first: in a furnace of a near-mirror (sharpness 1e6, albedo `a`,
+/// seen from the centre at near-normal incidence, so each reflection keeps
+/// `a' = a (s + 2)/(s + 1) cos`, cos between 0.9 and 1 here) it gives
+/// `1 + a' + ... + a'^maxDepth`: the emission seen after `maxDepth`
+/// reflections is only reachable by light sampling at the last hit, which
+/// (almost) never lands in a lobe of 1e-6 sr. Every camera ray continues
+/// exactly `maxDepth` times.
+#[test]
+fn recursive_ray_tracing_follows_glossy_reflection_max_depth_times() {
+    let a = 0.5f64;
+    let material = format!(r#"<phong><albedo value="{a}"/><sharpness value="1e6"/></phong>"#);
+    for depth in [0u32, 1, 3] {
+        let renderer = format!(
+            r#"<renderer type="recursiveRaytracing" maxDepth="{depth}" samplesPerPixel="4"/>"#
+        );
+        let out = render_xml(&furnace(1.0, &material, &renderer), &[], &seeded(6));
+        let series = |r: f64| (0..=depth).map(|j| r.powi(j as i32)).sum::<f64>();
+        let m = mean(&out.image)[0];
+        assert!(
+            m <= series(a) * 1.001 + 0.01 && m >= series(0.9 * a),
+            "maxDepth {depth}: {m} not in [{}, {}]",
+            series(0.9 * a),
+            series(a)
+        );
+        assert_eq!(
+            out.stats.bounce_rays,
+            depth as u64 * out.stats.camera_rays,
+            "maxDepth {depth}"
+        );
+    }
+}
+
 // ---------------------------------------------------------------------------
 // 2. A square area light over a plane
 // ---------------------------------------------------------------------------
