@@ -103,7 +103,9 @@ fn diffuse(albedo: f64) -> String {
 
 #[test]
 fn furnace_path_tracing_gives_le_over_one_minus_albedo() {
-    for (radius, albedo, spp) in [(1.0, 0.5, 16), (1e-3, 0.5, 16), (1e4, 0.8, 64)] {
+    // 144 pixels of 64 samples: the mean's noise (Russian roulette) is about
+    // 0.3% for albedo 0.5 (0.5% for 0.8 at 128 samples).
+    for (radius, albedo, spp) in [(1.0, 0.5, 64), (1e-3, 0.5, 64), (1e4, 0.8, 128)] {
         let xml = furnace(
             radius,
             &diffuse(albedo),
@@ -112,7 +114,6 @@ fn furnace_path_tracing_gives_le_over_one_minus_albedo() {
         let out = render_xml(&xml, &[], &seeded(1));
         let want = 1.0 / (1.0 - albedo);
         for (c, m) in mean(&out.image).into_iter().enumerate() {
-            // Russian roulette is the only noise; 1% is the issue's bound.
             assert!(
                 (m - want).abs() < 0.01 * want,
                 "radius {radius}, albedo {albedo}, channel {c}: {m} vs {want}"
@@ -274,22 +275,22 @@ fn area_over_plane(renderer: &str, n: u32) -> String {
 #[test]
 fn area_light_over_a_plane_matches_the_rectangle_form_factor() {
     for (renderer, n, mean_tol, pixel_tol) in [
-        // Light sampling and BSDF sampling with MIS, 256 samples per pixel:
-        // the pixel noise is about 5%, the mean's about 0.3%.
+        // 1024 samples per pixel: the pixel noise is below 5% (measured at
+        // 256: up to 12%), the mean's about 0.15%.
         (
-            r#"<renderer type="pathtracing" samplesPerPixel="256" directOnly="true"/>"#,
+            r#"<renderer type="pathtracing" samplesPerPixel="1024" directOnly="true"/>"#,
             16,
             0.01,
             0.3,
         ),
         (
-            r#"<renderer type="pathtracing" samplesPerPixel="256"/>"#,
+            r#"<renderer type="pathtracing" samplesPerPixel="1024"/>"#,
             16,
             0.01,
             0.3,
         ),
         (
-            r#"<renderer type="recursiveRaytracing" samplesPerPixel="256" maxDepth="2"/>"#,
+            r#"<renderer type="recursiveRaytracing" samplesPerPixel="1024" maxDepth="2"/>"#,
             16,
             0.01,
             0.3,

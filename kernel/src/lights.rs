@@ -2,10 +2,18 @@
 //!
 //! Every light is sampled once per shading point ([`sample`]); the sample
 //! carries the direction to the light, the incident term (irradiance at
-//! normal incidence for point, spot and directional lights; `L cos_light /
-//! att(d) / pdf_area` for an area light) and the shadow ray, tested with
-//! any-hit. [`direct`] sums `bsdf(wo, wi) cos_surf * incident` over lights
-//! that are on the geometric side the ray arrived from and unoccluded.
+//! normal incidence for point, spot and directional lights; `L d^2 /
+//! (att(d) pdf)` for an area light, `pdf` in solid angle) and the shadow
+//! ray, tested with any-hit. [`direct`] sums `bsdf(wo, wi) cos_surf *
+//! incident` over lights that are on the geometric side the ray arrived
+//! from and unoccluded.
+//!
+//! An area light picks one of its triangles by area (a CDF), then a point
+//! on it uniformly in the solid angle the triangle subtends (Arvo's
+//! spherical triangle sampling) when that solid angle is between 3e-4 and
+//! 6.22 sr, uniformly by area otherwise (pbrt-v4's rule): close, large
+//! emitters get far less noise. [`emitter_pdf`] gives the same density for
+//! a BSDF-sampled ray that meets the emitter, for MIS.
 //!
 //! `att(d) = a0 + a1 d + a2 d^2`; the default `0 0 1` is the physical
 //! inverse-square law.
@@ -13,7 +21,10 @@
 use crate::geometry::{
     hit_point, spawn_ray, spawn_ray_to, spawn_ray_to_point, Intersector, Ray, SHADOW_EPSILON,
 };
-use crate::sampling::{power_heuristic, sample_cdf, sample_uniform_triangle, Rng};
+use crate::sampling::{
+    power_heuristic, sample_cdf, sample_spherical_triangle, sample_uniform_triangle,
+    use_spherical_sampling, Rng,
+};
 use crate::shading::frame::normalize_or;
 use crate::shading::{Bsdf, LobeSet, SurfacePoint};
 use formats::{Blob, Light};
@@ -30,17 +41,39 @@ pub struct LightSample {
     /// The shadow ray and its parameter range `(0, t_max]`.
     pub shadow: Ray,
     pub t_max: f32,
-    /// For an area light, the solid-angle density of a point sampled on it
-    /// as the multiple importance sampling weights see it (`d^2 / (cos A)`,
-    /// the same on both sides: [`area_solid_angle_pdf`]); `None` for the
-    /// lights no other strategy can hit (point, spot, directional).
+    /// For an area light, the solid-angle density of the sampled point as
+    /// the multiple importance sampling weights see it ([`emitter_pdf`],
+    /// the same on both sides); `None` for the lights no other strategy
+    /// can hit (point, spot, directional).
     pub mis_pdf: Option<f32>,
+}
+
+/// The solid-angle density with which light sampling from `p` reaches a
+/// point at distance `d` and cosine `cos_light` on the emitter triangle `v`
+/// of an area light of total area `light_area`: the triangle is chosen with
+/// probability `area_v / light_area`, then a point on it by solid angle
+/// (`1 / omega`) or by area (`d^2 / (cos_light area_v)`), as
+/// [`sample`] decides from `p`. The selection probability is the exact
+/// area ratio here, the sampler's own CDF differs from it by rounding only.
+pub fn emitter_pdf(v: [Vec3; 3], p: Vec3, light_area: f32, d: f32, cos_light: f32) -> Option<f32> {
+    let dv = v.map(|x| x.as_dvec3());
+    let area = 0.5 * (dv[1] - dv[0]).cross(dv[2] - dv[0]).length();
+    if cos_light <= 0.0 || area <= 0.0 || light_area <= 0.0 {
+        return None;
+    }
+    match use_spherical_sampling(dv, p.as_dvec3()) {
+        Some(omega) => {
+            let pdf = (area / light_area as f64 / omega) as f32;
+            (pdf.is_finite() && pdf > 0.0).then_some(pdf)
+        }
+        None => area_solid_angle_pdf(light_area, d, cos_light),
+    }
 }
 
 /// The solid-angle density, seen from distance `d` at cosine `cos_light`
 /// to the emitter's normal, of uniform area sampling of an emitter of total
-/// area `area`: `d^2 / (cos_light * area)`. Area sampling picks triangles
-/// by area, so this is the density of every point of the light.
+/// area `area`: `d^2 / (cos_light * area)` (triangles picked by area, so
+/// every point of the light has it).
 pub fn area_solid_angle_pdf(area: f32, d: f32, cos_light: f32) -> Option<f32> {
     let pdf = d * d / (cos_light * area);
     (cos_light > 0.0 && area > 0.0 && pdf.is_finite() && pdf > 0.0).then_some(pdf)
@@ -161,21 +194,38 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
             if p_tri <= 0.0 || area <= 0.0 || n_light == Vec3::ZERO {
                 return None;
             }
-            let pdf_area = (p_tri as f64 / area) as f32;
-            let (q, q_err) = hit_point(sample_uniform_triangle([u[1], u[2]]), v[0], v[1], v[2]);
+            let from = sp.p.as_dvec3();
+            // By solid angle where the triangle subtends enough of it, else
+            // by area (pbrt-v4's rule); `pdf` is in solid angle at q.
+            let (bary, omega) = match use_spherical_sampling(dv, from) {
+                Some(omega) => (
+                    sample_spherical_triangle(dv, from, [u[1], u[2]])?,
+                    Some(omega),
+                ),
+                None => (sample_uniform_triangle([u[1], u[2]]), None),
+            };
+            let (q, q_err) = hit_point(bary, v[0], v[1], v[2]);
             let (wi, d) = toward(sp.p, q)?;
             // Front faces emit only.
             let cos_light = n_light.dot(-wi);
-            if cos_light <= 0.0 || !pdf_area.is_finite() || pdf_area <= 0.0 {
+            if cos_light <= 0.0 {
                 return None;
             }
-            let incident = attenuated(Vec3::from_array(radiance) * (cos_light / pdf_area), att, d)?;
+            let pdf = match omega {
+                Some(omega) => p_tri as f64 / omega,
+                None => p_tri as f64 / area * (d as f64 * d as f64) / cos_light as f64,
+            } as f32;
+            if !pdf.is_finite() || pdf <= 0.0 {
+                return None;
+            }
+            // L cos_light / (att(d) pdf_area) = L d^2 / (att(d) pdf).
+            let incident = attenuated(Vec3::from_array(radiance) * (d * d / pdf), att, d)?;
             LightSample {
                 wi,
                 incident,
                 shadow: spawn_ray_to(sp.p, sp.p_err, sp.ng, q, q_err, n_light),
                 t_max: 1.0 - SHADOW_EPSILON,
-                mis_pdf: area_solid_angle_pdf(light_area, d, cos_light),
+                mis_pdf: emitter_pdf(v, sp.p, light_area, d, cos_light),
             }
         }
     };
@@ -202,13 +252,13 @@ pub struct EmitterHit {
     /// (for `0 0 1` this is `L`).
     pub radiance: Vec3,
     /// The density light sampling would have given this point, in solid
-    /// angle ([`area_solid_angle_pdf`]), for the MIS weight.
+    /// angle ([`emitter_pdf`]), for the MIS weight.
     pub light_pdf: f32,
 }
 
-/// The emission a surface-to-surface ray meets at `sp` (an area light's
-/// front face) after travelling `d`; `None` for other surfaces.
-pub fn emitted_along(blob: &Blob, sp: &SurfacePoint, d: f32) -> Option<EmitterHit> {
+/// The emission a ray from the surface point `from` meets at `sp` (an area
+/// light's front face) after travelling `d`; `None` for other surfaces.
+pub fn emitted_along(blob: &Blob, sp: &SurfacePoint, from: Vec3, d: f32) -> Option<EmitterHit> {
     if !sp.is_emitter() || !sp.front {
         return None;
     }
@@ -221,8 +271,9 @@ pub fn emitted_along(blob: &Blob, sp: &SurfacePoint, d: f32) -> Option<EmitterHi
     else {
         return None;
     };
+    let v = blob.triangles.get(sp.tri as usize)?.v.map(Vec3::from_array);
     let cos_light = sp.ng.dot(sp.wo);
-    let light_pdf = area_solid_angle_pdf(area, d, cos_light)?;
+    let light_pdf = emitter_pdf(v, from, area, d, cos_light)?;
     let radiance = attenuated(Vec3::from_array(radiance) * (d * d), att, d)?;
     Some(EmitterHit {
         radiance,

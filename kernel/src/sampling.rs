@@ -4,7 +4,7 @@
 //! ([`Rng::for_sample`]), so an image does not depend on how pixels are
 //! spread over threads.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// A PCG32 generator (O'Neill 2014; pbrt-v4's `RNG`).
 #[derive(Clone, Debug)]
@@ -153,6 +153,97 @@ pub fn phong_lobe_pdf(sharpness: f32, cos_a: f32) -> f32 {
     (sharpness + 1.0) * (0.5 * std::f32::consts::FRAC_1_PI) * cos_a.powf(sharpness)
 }
 
+/// Below this solid angle (sr) a triangle is sampled by area, above it by
+/// solid angle (pbrt-v4's `MinSphericalSampleArea`): for tiny triangles the
+/// spherical construction loses precision and area sampling is as good.
+pub const MIN_SPHERICAL_SAMPLE_AREA: f64 = 3e-4;
+/// Above this (almost a hemisphere) the spherical construction degenerates
+/// (pbrt-v4's `MaxSphericalSampleArea`); area sampling is used.
+pub const MAX_SPHERICAL_SAMPLE_AREA: f64 = 6.22;
+
+/// The solid angle of triangle `v` seen from `p` (Van Oosterom and
+/// Strackee 1983: `tan(omega / 2) = |a . (b x c)| / (1 + a.b + b.c + c.a)`
+/// for the unit directions `a`, `b`, `c` to the vertices).
+pub fn spherical_triangle_area(v: [DVec3; 3], p: DVec3) -> f64 {
+    let [a, b, c] = v.map(|x| (x - p).normalize_or_zero());
+    let num = a.dot(b.cross(c)).abs();
+    let den = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+    let omega = 2.0 * num.atan2(den);
+    if omega.is_finite() {
+        omega.abs()
+    } else {
+        0.0
+    }
+}
+
+/// Whether light sampling draws triangle `v` by solid angle from `p`
+/// (rather than by area), and that solid angle.
+pub fn use_spherical_sampling(v: [DVec3; 3], p: DVec3) -> Option<f64> {
+    let omega = spherical_triangle_area(v, p);
+    (MIN_SPHERICAL_SAMPLE_AREA..=MAX_SPHERICAL_SAMPLE_AREA)
+        .contains(&omega)
+        .then_some(omega)
+}
+
+/// A point of triangle `v` drawn uniformly in the solid angle it subtends
+/// at `p` (Arvo 1995, as pbrt-v4's `SampleSphericalTriangle`), as
+/// barycentrics. The density is `1 / spherical_triangle_area(v, p)` per
+/// steradian. `None` for a triangle seen edge-on or from its own plane.
+pub fn sample_spherical_triangle(v: [DVec3; 3], p: DVec3, u: [f32; 2]) -> Option<[f32; 3]> {
+    use std::f64::consts::PI;
+    let [a, b, c] = v.map(|x| (x - p).normalize_or_zero());
+    let n_ab = a.cross(b).normalize_or_zero();
+    let n_bc = b.cross(c).normalize_or_zero();
+    let n_ca = c.cross(a).normalize_or_zero();
+    if n_ab == DVec3::ZERO || n_bc == DVec3::ZERO || n_ca == DVec3::ZERO {
+        return None;
+    }
+    let angle = |x: DVec3, y: DVec3| x.dot(y).clamp(-1.0, 1.0).acos();
+    let alpha = angle(n_ab, -n_ca);
+    let beta = angle(n_bc, -n_ab);
+    let gamma = angle(n_ca, -n_bc);
+    // The area A' of the sub-triangle to sample, plus pi.
+    let a_pi = alpha + beta + gamma;
+    let ap_pi = PI + u[0] as f64 * (a_pi - PI);
+    if a_pi - PI <= 0.0 {
+        return None;
+    }
+    let (sin_alpha, cos_alpha) = alpha.sin_cos();
+    let sin_phi = ap_pi.sin() * cos_alpha - ap_pi.cos() * sin_alpha;
+    let cos_phi = ap_pi.cos() * cos_alpha + ap_pi.sin() * sin_alpha;
+    let k1 = cos_phi + cos_alpha;
+    let k2 = sin_phi - sin_alpha * a.dot(b);
+    let mut cos_bp = (k2 + (k2 * cos_phi - k1 * sin_phi) * cos_alpha)
+        / ((k2 * sin_phi + k1 * cos_phi) * sin_alpha);
+    if !cos_bp.is_finite() {
+        cos_bp = 1.0;
+    }
+    let cos_bp = cos_bp.clamp(-1.0, 1.0);
+    let sin_bp = (1.0 - cos_bp * cos_bp).max(0.0).sqrt();
+    let cp = cos_bp * a + sin_bp * (c - c.dot(a) * a).normalize_or_zero();
+    // Uniform along the arc from b to c'.
+    let cos_theta = 1.0 - u[1] as f64 * (1.0 - cp.dot(b));
+    let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+    let w = cos_theta * b + sin_theta * (cp - cp.dot(b) * b).normalize_or_zero();
+    // Where w meets the triangle (Moller-Trumbore), as barycentrics.
+    let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
+    let s1 = w.cross(e2);
+    let divisor = s1.dot(e1);
+    if divisor == 0.0 || !divisor.is_finite() {
+        return None;
+    }
+    let s = p - v[0];
+    let mut b1 = (s.dot(s1) / divisor).clamp(0.0, 1.0);
+    let mut b2 = (w.dot(s.cross(e1)) / divisor).clamp(0.0, 1.0);
+    if b1 + b2 > 1.0 {
+        let sum = b1 + b2;
+        b1 /= sum;
+        b2 /= sum;
+    }
+    let bary = [(1.0 - b1 - b2).max(0.0) as f32, b1 as f32, b2 as f32];
+    bary.iter().all(|x| x.is_finite()).then_some(bary)
+}
+
 /// `cos^s(a)` of the angle `a` between the unit vectors `axis` and `w`,
 /// zero beyond 90 degrees. `1 - cos a` is taken as `|axis - w|^2 / 2`,
 /// which keeps its relative precision for tiny angles (a dot product in
@@ -267,6 +358,65 @@ mod tests {
             mean.iter().all(|m| (m - 1.0 / 3.0).abs() < 0.01),
             "{mean:?}"
         );
+    }
+
+    /// Lambert's formula: the projected solid angle of a polygon seen from
+    /// the origin onto the plane with normal `n`, `1/2 sum theta_i n . u_i`
+    /// (u_i the unit normal of the plane through the origin and edge i).
+    fn projected_solid_angle(v: [DVec3; 3], n: DVec3) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..3 {
+            let (a, b) = (v[i].normalize(), v[(i + 1) % 3].normalize());
+            let theta = a.dot(b).clamp(-1.0, 1.0).acos();
+            sum += theta * n.dot(a.cross(b).normalize());
+        }
+        0.5 * sum.abs()
+    }
+
+    #[test]
+    fn spherical_triangle_samples_are_uniform_in_solid_angle() {
+        let p = DVec3::ZERO;
+        for v in [
+            [
+                DVec3::new(-1.0, 1.0, -1.0),
+                DVec3::new(1.0, 1.0, -1.0),
+                DVec3::new(0.5, 1.0, 1.5),
+            ],
+            [
+                DVec3::new(0.2, 0.3, 0.5),
+                DVec3::new(3.0, 0.2, 0.4),
+                DVec3::new(0.1, 2.0, 0.3),
+            ],
+            [
+                DVec3::new(1.2, 1.0, -1.0),
+                DVec3::new(3.2, 1.0, -1.0),
+                DVec3::new(3.2, 1.0, 1.0),
+            ],
+            [
+                DVec3::new(1.2, 1.0, -1.0),
+                DVec3::new(3.2, 1.0, 1.0),
+                DVec3::new(1.2, 1.0, 1.0),
+            ],
+        ] {
+            let omega = spherical_triangle_area(v, p);
+            assert!(omega > MIN_SPHERICAL_SAMPLE_AREA, "{omega}");
+            // E[cos / pdf] = projected solid angle (normal +z... any n).
+            let n = DVec3::Y;
+            let mut rng = Rng::new(7, 0);
+            let count = 200_000;
+            let mut sum = 0.0f64;
+            for _ in 0..count {
+                let b = sample_spherical_triangle(v, p, rng.uniform2()).unwrap();
+                let q = b[0] as f64 * v[0] + b[1] as f64 * v[1] + b[2] as f64 * v[2];
+                sum += n.dot(q.normalize()).max(0.0) * omega;
+            }
+            let est = sum / count as f64;
+            let want = projected_solid_angle(v, n);
+            assert!(
+                (est - want).abs() < 0.005 * want,
+                "{est} vs {want} (omega {omega})"
+            );
+        }
     }
 
     #[test]

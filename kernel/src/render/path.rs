@@ -118,6 +118,7 @@ impl<'s, 'a> PathTracer<'s, 'a> {
         // The density of the continuation that produced `ray` (None for
         // the camera ray, whose emission counts in full).
         let mut prev_pdf: Option<f32> = None;
+        let mut prev_p = ray.o;
         let mut depth = 0u32;
         while let Some(hit) = s.accel.closest_hit(&ray, f32::INFINITY) {
             let sp = SurfacePoint::new(s.blob, &ray, &hit);
@@ -125,7 +126,7 @@ impl<'s, 'a> PathTracer<'s, 'a> {
                 None => l += beta * emitted(s.blob, &sp),
                 Some(pdf) => {
                     let d = hit.t * ray.d.length();
-                    if let Some(e) = emitted_along(s.blob, &sp, d) {
+                    if let Some(e) = emitted_along(s.blob, &sp, prev_p, d) {
                         l += beta * e.radiance * power_heuristic(pdf, e.light_pdf);
                     }
                 }
@@ -172,6 +173,7 @@ impl<'s, 'a> PathTracer<'s, 'a> {
             }
             ray = spawn_ray(sp.p, sp.p_err, sp.ng, bs.wi);
             prev_pdf = Some(bs.pdf);
+            prev_p = sp.p;
             stats.bounce_rays += 1;
             depth += 1;
         }
