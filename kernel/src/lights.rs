@@ -22,8 +22,7 @@ use crate::geometry::{
     hit_point, spawn_ray, spawn_ray_to, spawn_ray_to_point, Intersector, Ray, SHADOW_EPSILON,
 };
 use crate::sampling::{
-    power_heuristic, sample_cdf, sample_spherical_triangle, sample_uniform_triangle,
-    use_spherical_sampling, Rng,
+    power_heuristic, sample_cdf, sample_uniform_triangle, Rng, SphericalTriangle,
 };
 use crate::shading::frame::normalize_or;
 use crate::shading::{Bsdf, LobeSet, SurfacePoint};
@@ -61,13 +60,19 @@ pub fn emitter_pdf(v: [Vec3; 3], p: Vec3, light_area: f32, d: f32, cos_light: f3
     if cos_light <= 0.0 || area <= 0.0 || light_area <= 0.0 {
         return None;
     }
-    match use_spherical_sampling(dv, p.as_dvec3()) {
-        Some(omega) => {
-            let pdf = (area / light_area as f64 / omega) as f32;
-            (pdf.is_finite() && pdf > 0.0).then_some(pdf)
-        }
-        None => area_solid_angle_pdf(light_area, d, cos_light),
+    let sph = SphericalTriangle::new(dv, p.as_dvec3());
+    if sph.use_spherical() {
+        emitter_pdf_spherical(area, light_area, sph.omega)
+    } else {
+        area_solid_angle_pdf(light_area, d, cos_light)
     }
+}
+
+/// [`emitter_pdf`] for a triangle of area `area` sampled by its solid angle
+/// `omega`.
+fn emitter_pdf_spherical(area: f64, light_area: f32, omega: f64) -> Option<f32> {
+    let pdf = (area / light_area as f64 / omega) as f32;
+    (pdf.is_finite() && pdf > 0.0).then_some(pdf)
 }
 
 /// The solid-angle density, seen from distance `d` at cosine `cos_light`
@@ -194,15 +199,13 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
             if p_tri <= 0.0 || area <= 0.0 || n_light == Vec3::ZERO {
                 return None;
             }
-            let from = sp.p.as_dvec3();
             // By solid angle where the triangle subtends enough of it, else
             // by area (pbrt-v4's rule); `pdf` is in solid angle at q.
-            let (bary, omega) = match use_spherical_sampling(dv, from) {
-                Some(omega) => (
-                    sample_spherical_triangle(dv, from, [u[1], u[2]])?,
-                    Some(omega),
-                ),
-                None => (sample_uniform_triangle([u[1], u[2]]), None),
+            let sph = SphericalTriangle::new(dv, sp.p.as_dvec3());
+            let (bary, omega) = if sph.use_spherical() {
+                (sph.sample([u[1], u[2]])?, Some(sph.omega))
+            } else {
+                (sample_uniform_triangle([u[1], u[2]]), None)
             };
             let (q, q_err) = hit_point(bary, v[0], v[1], v[2]);
             let (wi, d) = toward(sp.p, q)?;
@@ -225,7 +228,10 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
                 incident,
                 shadow: spawn_ray_to(sp.p, sp.p_err, sp.ng, q, q_err, n_light),
                 t_max: 1.0 - SHADOW_EPSILON,
-                mis_pdf: emitter_pdf(v, sp.p, light_area, d, cos_light),
+                mis_pdf: match omega {
+                    Some(omega) => emitter_pdf_spherical(area, light_area, omega),
+                    None => area_solid_angle_pdf(light_area, d, cos_light),
+                },
             }
         }
     };

@@ -161,87 +161,94 @@ pub const MIN_SPHERICAL_SAMPLE_AREA: f64 = 3e-4;
 /// (pbrt-v4's `MaxSphericalSampleArea`); area sampling is used.
 pub const MAX_SPHERICAL_SAMPLE_AREA: f64 = 6.22;
 
-/// The solid angle of triangle `v` seen from `p` (Van Oosterom and
-/// Strackee 1983: `tan(omega / 2) = |a . (b x c)| / (1 + a.b + b.c + c.a)`
-/// for the unit directions `a`, `b`, `c` to the vertices).
-pub fn spherical_triangle_area(v: [DVec3; 3], p: DVec3) -> f64 {
-    let [a, b, c] = v.map(|x| (x - p).normalize_or_zero());
-    let num = a.dot(b.cross(c)).abs();
-    let den = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
-    let omega = 2.0 * num.atan2(den);
-    if omega.is_finite() {
-        omega.abs()
-    } else {
-        0.0
-    }
+/// Triangle `v` as seen from `p`: the unit directions to its vertices and
+/// the solid angle it subtends (Van Oosterom and Strackee 1983:
+/// `tan(omega / 2) = |a . (b x c)| / (1 + a.b + b.c + c.a)`, accurate for
+/// small triangles, where `alpha + beta + gamma - pi` cancels).
+#[derive(Clone, Copy, Debug)]
+pub struct SphericalTriangle {
+    pub v: [DVec3; 3],
+    pub p: DVec3,
+    dirs: [DVec3; 3],
+    pub omega: f64,
 }
 
-/// Whether light sampling draws triangle `v` by solid angle from `p`
-/// (rather than by area), and that solid angle.
-pub fn use_spherical_sampling(v: [DVec3; 3], p: DVec3) -> Option<f64> {
-    let omega = spherical_triangle_area(v, p);
-    (MIN_SPHERICAL_SAMPLE_AREA..=MAX_SPHERICAL_SAMPLE_AREA)
-        .contains(&omega)
-        .then_some(omega)
-}
+impl SphericalTriangle {
+    pub fn new(v: [DVec3; 3], p: DVec3) -> SphericalTriangle {
+        let dirs = v.map(|x| (x - p).normalize_or_zero());
+        let [a, b, c] = dirs;
+        let num = a.dot(b.cross(c)).abs();
+        let den = 1.0 + a.dot(b) + b.dot(c) + c.dot(a);
+        let omega = 2.0 * num.atan2(den);
+        SphericalTriangle {
+            v,
+            p,
+            dirs,
+            omega: if omega.is_finite() { omega.abs() } else { 0.0 },
+        }
+    }
 
-/// A point of triangle `v` drawn uniformly in the solid angle it subtends
-/// at `p` (Arvo 1995, as pbrt-v4's `SampleSphericalTriangle`), as
-/// barycentrics. The density is `1 / spherical_triangle_area(v, p)` per
-/// steradian. `None` for a triangle seen edge-on or from its own plane.
-pub fn sample_spherical_triangle(v: [DVec3; 3], p: DVec3, u: [f32; 2]) -> Option<[f32; 3]> {
-    use std::f64::consts::PI;
-    let [a, b, c] = v.map(|x| (x - p).normalize_or_zero());
-    let n_ab = a.cross(b).normalize_or_zero();
-    let n_bc = b.cross(c).normalize_or_zero();
-    let n_ca = c.cross(a).normalize_or_zero();
-    if n_ab == DVec3::ZERO || n_bc == DVec3::ZERO || n_ca == DVec3::ZERO {
-        return None;
+    /// Whether light sampling draws this triangle by solid angle (rather
+    /// than by area): its solid angle is in the range where the spherical
+    /// construction is accurate.
+    pub fn use_spherical(&self) -> bool {
+        (MIN_SPHERICAL_SAMPLE_AREA..=MAX_SPHERICAL_SAMPLE_AREA).contains(&self.omega)
     }
-    let angle = |x: DVec3, y: DVec3| x.dot(y).clamp(-1.0, 1.0).acos();
-    let alpha = angle(n_ab, -n_ca);
-    let beta = angle(n_bc, -n_ab);
-    let gamma = angle(n_ca, -n_bc);
-    // The area A' of the sub-triangle to sample, plus pi.
-    let a_pi = alpha + beta + gamma;
-    let ap_pi = PI + u[0] as f64 * (a_pi - PI);
-    if a_pi - PI <= 0.0 {
-        return None;
+
+    /// A point drawn uniformly in the solid angle (Arvo 1995, as pbrt-v4's
+    /// `SampleSphericalTriangle`), as barycentrics; its density is
+    /// `1 / omega` per steradian. The sub-triangle's area `u0 omega` is set
+    /// directly (pbrt's `A' + pi` with `A = omega`), so the only
+    /// transcendental functions are one `sin_cos`. `None` when the
+    /// triangle is seen edge-on or from its own plane.
+    pub fn sample(&self, u: [f32; 2]) -> Option<[f32; 3]> {
+        let [a, b, c] = self.dirs;
+        let n_ab = a.cross(b).normalize_or_zero();
+        let n_ca = c.cross(a).normalize_or_zero();
+        if n_ab == DVec3::ZERO || n_ca == DVec3::ZERO || self.omega <= 0.0 {
+            return None;
+        }
+        // The angle alpha at vertex a, in [0, pi].
+        let cos_alpha = n_ab.dot(-n_ca).clamp(-1.0, 1.0);
+        let sin_alpha = (1.0 - cos_alpha * cos_alpha).max(0.0).sqrt();
+        // A' + pi, with A' = u0 omega: sin and cos of it are minus those of A'.
+        let (sin_ap, cos_ap) = (u[0] as f64 * self.omega).sin_cos();
+        let (sin_ap_pi, cos_ap_pi) = (-sin_ap, -cos_ap);
+        let sin_phi = sin_ap_pi * cos_alpha - cos_ap_pi * sin_alpha;
+        let cos_phi = cos_ap_pi * cos_alpha + sin_ap_pi * sin_alpha;
+        let k1 = cos_phi + cos_alpha;
+        let k2 = sin_phi - sin_alpha * a.dot(b);
+        let mut cos_bp = (k2 + (k2 * cos_phi - k1 * sin_phi) * cos_alpha)
+            / ((k2 * sin_phi + k1 * cos_phi) * sin_alpha);
+        if !cos_bp.is_finite() {
+            cos_bp = 1.0;
+        }
+        let cos_bp = cos_bp.clamp(-1.0, 1.0);
+        let sin_bp = (1.0 - cos_bp * cos_bp).max(0.0).sqrt();
+        let cp = cos_bp * a + sin_bp * (c - c.dot(a) * a).normalize_or_zero();
+        // Uniform along the arc from b to c'.
+        let cos_theta = 1.0 - u[1] as f64 * (1.0 - cp.dot(b));
+        let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+        let w = cos_theta * b + sin_theta * (cp - cp.dot(b) * b).normalize_or_zero();
+        // Where w meets the triangle (Moller-Trumbore), as barycentrics.
+        let v = self.v;
+        let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
+        let s1 = w.cross(e2);
+        let divisor = s1.dot(e1);
+        if divisor == 0.0 || !divisor.is_finite() {
+            return None;
+        }
+        let s = self.p - v[0];
+        let mut b1 = (s.dot(s1) / divisor).clamp(0.0, 1.0);
+        let mut b2 = (w.dot(s.cross(e1)) / divisor).clamp(0.0, 1.0);
+        if b1 + b2 > 1.0 {
+            let sum = b1 + b2;
+            b1 /= sum;
+            b2 /= sum;
+        }
+        let bary = [(1.0 - b1 - b2).max(0.0) as f32, b1 as f32, b2 as f32];
+        bary.iter().all(|x| x.is_finite()).then_some(bary)
     }
-    let (sin_alpha, cos_alpha) = alpha.sin_cos();
-    let sin_phi = ap_pi.sin() * cos_alpha - ap_pi.cos() * sin_alpha;
-    let cos_phi = ap_pi.cos() * cos_alpha + ap_pi.sin() * sin_alpha;
-    let k1 = cos_phi + cos_alpha;
-    let k2 = sin_phi - sin_alpha * a.dot(b);
-    let mut cos_bp = (k2 + (k2 * cos_phi - k1 * sin_phi) * cos_alpha)
-        / ((k2 * sin_phi + k1 * cos_phi) * sin_alpha);
-    if !cos_bp.is_finite() {
-        cos_bp = 1.0;
-    }
-    let cos_bp = cos_bp.clamp(-1.0, 1.0);
-    let sin_bp = (1.0 - cos_bp * cos_bp).max(0.0).sqrt();
-    let cp = cos_bp * a + sin_bp * (c - c.dot(a) * a).normalize_or_zero();
-    // Uniform along the arc from b to c'.
-    let cos_theta = 1.0 - u[1] as f64 * (1.0 - cp.dot(b));
-    let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
-    let w = cos_theta * b + sin_theta * (cp - cp.dot(b) * b).normalize_or_zero();
-    // Where w meets the triangle (Moller-Trumbore), as barycentrics.
-    let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
-    let s1 = w.cross(e2);
-    let divisor = s1.dot(e1);
-    if divisor == 0.0 || !divisor.is_finite() {
-        return None;
-    }
-    let s = p - v[0];
-    let mut b1 = (s.dot(s1) / divisor).clamp(0.0, 1.0);
-    let mut b2 = (w.dot(s.cross(e1)) / divisor).clamp(0.0, 1.0);
-    if b1 + b2 > 1.0 {
-        let sum = b1 + b2;
-        b1 /= sum;
-        b2 /= sum;
-    }
-    let bary = [(1.0 - b1 - b2).max(0.0) as f32, b1 as f32, b2 as f32];
-    bary.iter().all(|x| x.is_finite()).then_some(bary)
 }
 
 /// `cos^s(a)` of the angle `a` between the unit vectors `axis` and `w`,
@@ -398,15 +405,16 @@ mod tests {
                 DVec3::new(1.2, 1.0, 1.0),
             ],
         ] {
-            let omega = spherical_triangle_area(v, p);
-            assert!(omega > MIN_SPHERICAL_SAMPLE_AREA, "{omega}");
+            let sph = SphericalTriangle::new(v, p);
+            let omega = sph.omega;
+            assert!(sph.use_spherical(), "{omega}");
             // E[cos / pdf] = projected solid angle (normal +z... any n).
             let n = DVec3::Y;
             let mut rng = Rng::new(7, 0);
             let count = 200_000;
             let mut sum = 0.0f64;
             for _ in 0..count {
-                let b = sample_spherical_triangle(v, p, rng.uniform2()).unwrap();
+                let b = sph.sample(rng.uniform2()).unwrap();
                 let q = b[0] as f64 * v[0] + b[1] as f64 * v[1] + b[2] as f64 * v[2];
                 sum += n.dot(q.normalize()).max(0.0) * omega;
             }
