@@ -61,7 +61,7 @@ impl FeatureSet {
     }
 
     /// Whether every feature of `other` is in `self`.
-    pub fn contains(self, other: FeatureSet) -> bool {
+    pub const fn contains(self, other: FeatureSet) -> bool {
         self.0 & other.0 == other.0
     }
 

@@ -16,6 +16,8 @@
 //! - [`camera`]: the pinhole camera of SEMANTICS §8.
 //! - [`scene`]: everything above assembled once per render.
 //! - [`render`]: the renderers (one module each), tiled over rayon.
+//! - [`variant`]: the feature sets render code is specialised to, and the
+//!   choice of one for a scene.
 //! - [`film`]: the image and its encoders (PNG, EXR, PFM), written atomically.
 //! - [`info`]: the summary `kernel info` prints.
 //! - [`trace`]: `kernel trace`, timing a file of rays against the intersector.
@@ -41,6 +43,7 @@ pub mod sampling;
 pub mod scene;
 pub mod shading;
 pub mod trace;
+pub mod variant;
 
 #[cfg(test)]
 mod chi2;
