@@ -13,7 +13,7 @@
 //! parent) with a node's used slots in the binary tree's depth-first order
 //! and unused slots last ([`formats::BVH4_EMPTY`], an inverted box).
 
-use formats::{Bvh4Node, BvhNode};
+use formats::{Bvh4Node, Bvh8QNode, BvhNode};
 
 /// Surface area (half of it: only comparisons matter) of a binary node's box.
 fn half_area(n: &BvhNode) -> f32 {
@@ -23,8 +23,8 @@ fn half_area(n: &BvhNode) -> f32 {
 
 /// The binary nodes that become the children of the wide node made from
 /// binary node `b`, in depth-first order.
-fn gather(nodes: &[BvhNode], b: usize) -> ([usize; 4], usize) {
-    let mut slots = [0usize; 4];
+fn gather<const W: usize>(nodes: &[BvhNode], b: usize) -> ([usize; W], usize) {
+    let mut slots = [0usize; W];
     if nodes[b].count > 0 {
         // A lone leaf (the whole tree): one slot.
         slots[0] = b;
@@ -33,7 +33,7 @@ fn gather(nodes: &[BvhNode], b: usize) -> ([usize; 4], usize) {
     slots[0] = b + 1;
     slots[1] = nodes[b].index as usize;
     let mut n = 2;
-    while n < 4 {
+    while n < W {
         // The interior child with the largest area; ties go to the first.
         let mut pick: Option<usize> = None;
         for s in 0..n {
@@ -69,7 +69,7 @@ pub fn collapse4(nodes: &[BvhNode]) -> Vec<Bvh4Node> {
         if let Some((p, s)) = parent {
             out[p].child[s] = me as u32;
         }
-        let (slots, n) = gather(nodes, b);
+        let (slots, n) = gather::<4>(nodes, b);
         let mut node = Bvh4Node::EMPTY;
         for (s, &c) in slots[..n].iter().enumerate() {
             let c = &nodes[c];
@@ -91,6 +91,40 @@ pub fn collapse4(nodes: &[BvhNode]) -> Vec<Bvh4Node> {
         }
     }
     out
+}
+
+/// As [`collapse4`] with up to 8 children per node, quantised
+/// ([`Bvh8QNode::quantise`]). `None` when a node does not quantise (a leaf
+/// of more than `u16::MAX` triangles or a non-finite box).
+pub fn collapse8(nodes: &[BvhNode]) -> Option<Vec<Bvh8QNode>> {
+    let mut out: Vec<Bvh8QNode> = Vec::with_capacity(nodes.len() / 4 + 1);
+    if nodes.is_empty() {
+        return Some(out);
+    }
+    let mut work: Vec<(usize, Option<(usize, usize)>)> = vec![(0, None)];
+    while let Some((b, parent)) = work.pop() {
+        let me = out.len();
+        if let Some((p, s)) = parent {
+            out[p].child[s] = me as u32;
+        }
+        let (slots, n) = gather::<8>(nodes, b);
+        let used: Vec<_> = slots[..n]
+            .iter()
+            .map(|&c| {
+                let c = &nodes[c];
+                // Interior children are patched when they are emitted.
+                let child = if c.count > 0 { c.index } else { 0 };
+                (c.min, c.max, child, c.count)
+            })
+            .collect();
+        out.push(Bvh8QNode::quantise(&used)?);
+        for (s, &c) in slots[..n].iter().enumerate().rev() {
+            if nodes[c].count == 0 {
+                work.push((c, Some((me, s))));
+            }
+        }
+    }
+    Some(out)
 }
 
 #[cfg(test)]

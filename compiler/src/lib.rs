@@ -319,6 +319,10 @@ fn compile_source(
         .map(formats::Bvh4QNode::quantise)
         .collect::<Option<_>>()
         .unwrap_or_default();
+    let eight = bvh
+        .as_ref()
+        .and_then(|b| accel_wide::collapse8(&b.nodes))
+        .unwrap_or_default();
     if let Some((_, d)) = timings.iter_mut().find(|(name, _)| *name == "accel") {
         *d += t.elapsed();
     }
@@ -348,6 +352,9 @@ fn compile_source(
     }
     if !quantised.is_empty() {
         w.pod(SectionKind::Bvh4QNodes, &quantised);
+    }
+    if !eight.is_empty() {
+        w.pod(SectionKind::Bvh8QNodes, &eight);
     }
     if !emitted.emitter_tris.is_empty() {
         w.pod(SectionKind::EmitterTris, &emitted.emitter_tris);

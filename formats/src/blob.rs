@@ -73,6 +73,7 @@ pub struct Blob<'a> {
     pub bvh_nodes: &'a [BvhNode],
     pub bvh4_nodes: &'a [Bvh4Node],
     pub bvh4q_nodes: &'a [Bvh4QNode],
+    pub bvh8q_nodes: &'a [Bvh8QNode],
     pub emitter_tris: &'a [EmitterTri],
     pub texels: &'a [Texel],
     /// The section table as found (for `kernel info`).
@@ -145,7 +146,7 @@ impl<'a> Blob<'a> {
             return Err(BlobError::Checksum("header"));
         }
         let mut sections = Vec::with_capacity(header.section_count as usize);
-        let mut found: [Option<&'a [u8]>; 10] = [None; 10];
+        let mut found: [Option<&'a [u8]>; 11] = [None; 11];
         for chunk in bytes[header_len..table_end].chunks_exact(entry_len) {
             let e: SectionEntry = bytemuck::pod_read_unaligned(chunk);
             let kind = SectionKind::from_u32(e.kind).ok_or(BlobError::UnknownSection(e.kind))?;
@@ -225,6 +226,7 @@ impl<'a> Blob<'a> {
             bvh_nodes: optional_in(&found, SectionKind::BvhNodes)?,
             bvh4_nodes: optional_in(&found, SectionKind::Bvh4Nodes)?,
             bvh4q_nodes: optional_in(&found, SectionKind::Bvh4QNodes)?,
+            bvh8q_nodes: optional_in(&found, SectionKind::Bvh8QNodes)?,
             emitter_tris: optional_in(&found, SectionKind::EmitterTris)?,
             texels: optional_in(&found, SectionKind::Texels)?,
             manifest,
@@ -283,6 +285,7 @@ impl<'a> Blob<'a> {
         self.validate_bvh()?;
         self.validate_bvh4()?;
         self.validate_bvh4q()?;
+        self.validate_bvh8q()?;
         Ok(())
     }
 
@@ -320,7 +323,8 @@ impl<'a> Blob<'a> {
         if self.manifest.intersector == Intersector::Linear
             && !(self.bvh_nodes.is_empty()
                 && self.bvh4_nodes.is_empty()
-                && self.bvh4q_nodes.is_empty())
+                && self.bvh4q_nodes.is_empty()
+                && self.bvh8q_nodes.is_empty())
         {
             return Err(invalid(
                 "a BVH section in a blob whose intersector is `linear`",
@@ -484,6 +488,7 @@ impl<'a> Blob<'a> {
                 && ntri > 0
                 && self.bvh4_nodes.is_empty()
                 && self.bvh4q_nodes.is_empty()
+                && self.bvh8q_nodes.is_empty()
             {
                 return Err(invalid(
                     "the intersector is `bvh` but the blob has no BVH: recompile with scenec",
@@ -623,6 +628,63 @@ impl Blob<'_> {
         }
         if let Some(t) = (0..ntri).find(|&t| covered[t / 64] & (1 << (t % 64)) == 0) {
             return Err(invalid(format!("triangle {t} is in no BVH4Q leaf")));
+        }
+        Ok(())
+    }
+}
+
+impl Blob<'_> {
+    /// As [`Blob::validate_bvh4q`] for the 8-wide quantised nodes: a tree
+    /// rooted at node 0 whose interior children come strictly after their
+    /// parent, each node referenced once; exponents in [`BVH4Q_EXP`], a
+    /// finite origin, `used` bits that agree with the empty-slot marker,
+    /// used slots first, zero reserved bytes, finite non-inverted decoded
+    /// boxes, and leaves covering every triangle exactly once.
+    fn validate_bvh8q(&self) -> Result<(), BlobError> {
+        let nodes = self.bvh8q_nodes;
+        if nodes.is_empty() {
+            return Ok(());
+        }
+        let ntri = self.triangles.len();
+        let bad = |i: usize, s: usize, why: &str| invalid(format!("BVH8Q node {i} slot {s} {why}"));
+        let mut covered = vec![0u64; ntri.div_ceil(64)];
+        let mut referenced = vec![false; nodes.len()];
+        for (i, node) in nodes.iter().enumerate() {
+            if i > 0 && !referenced[i] {
+                return Err(invalid(format!("BVH8Q node {i} has no parent")));
+            }
+            if node.used == 0
+                || node.used & node.used.wrapping_add(1) != 0
+                || node._reserved != [0; 4]
+                || !node.origin.iter().all(|x| x.is_finite())
+                || !node.exp.iter().all(|e| BVH4Q_EXP.contains(e))
+            {
+                return Err(invalid(format!(
+                    "BVH8Q node {i} has an invalid origin, scale, slot mask or reserved field"
+                )));
+            }
+            for s in 0..8 {
+                if node.is_empty_slot(s) {
+                    let inert = node.child[s] == BVH4_EMPTY
+                        && node.count[s] == 0
+                        && (0..3).all(|a| node.q[8 * a + s] == 255 && node.q[24 + 8 * a + s] == 0);
+                    if !inert {
+                        return Err(bad(i, s, "is unused but not empty"));
+                    }
+                    continue;
+                }
+                let slot = Slot {
+                    node: i,
+                    slot: s,
+                    bounds: node.slot_box(s),
+                    child: node.child[s],
+                    count: u32::from(node.count[s]),
+                };
+                slot.check(nodes.len(), ntri, &mut referenced, &mut covered, &bad)?;
+            }
+        }
+        if let Some(t) = (0..ntri).find(|&t| covered[t / 64] & (1 << (t % 64)) == 0) {
+            return Err(invalid(format!("triangle {t} is in no BVH8Q leaf")));
         }
         Ok(())
     }

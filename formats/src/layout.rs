@@ -88,11 +88,14 @@ pub enum SectionKind {
     /// [`Bvh4QNode`] records: the 4-wide BVH with child boxes quantised to
     /// 8 bits, rounded outward (the kernel prefers it to `Bvh4Nodes`).
     Bvh4QNodes = 9,
+    /// [`Bvh8QNode`] records: the binary BVH collapsed to 8 children per
+    /// node, boxes quantised to 8 bits (the kernel prefers it to the others).
+    Bvh8QNodes = 10,
 }
 
 impl SectionKind {
     /// Every kind this version knows, in table order.
-    pub const ALL: [SectionKind; 9] = [
+    pub const ALL: [SectionKind; 10] = [
         SectionKind::Manifest,
         SectionKind::Triangles,
         SectionKind::Shading,
@@ -102,6 +105,7 @@ impl SectionKind {
         SectionKind::Texels,
         SectionKind::Bvh4Nodes,
         SectionKind::Bvh4QNodes,
+        SectionKind::Bvh8QNodes,
     ];
 
     /// The kind with this numeric value.
@@ -121,6 +125,7 @@ impl SectionKind {
             SectionKind::Texels => std::mem::size_of::<Texel>(),
             SectionKind::Bvh4Nodes => std::mem::size_of::<Bvh4Node>(),
             SectionKind::Bvh4QNodes => std::mem::size_of::<Bvh4QNode>(),
+            SectionKind::Bvh8QNodes => std::mem::size_of::<Bvh8QNode>(),
         }) as u32
     }
 
@@ -136,6 +141,7 @@ impl SectionKind {
             SectionKind::Texels => "texels",
             SectionKind::Bvh4Nodes => "bvh4-nodes",
             SectionKind::Bvh4QNodes => "bvh4q-nodes",
+            SectionKind::Bvh8QNodes => "bvh8q-nodes",
         }
     }
 }
@@ -326,42 +332,170 @@ impl Bvh4QNode {
                 .iter()
                 .map(|&i| (n.slot_box(i).0[a], n.slot_box(i).1[a]))
                 .collect();
-            let lo = boxes.iter().map(|b| b.0).fold(f32::INFINITY, f32::min);
-            let hi = boxes.iter().map(|b| b.1).fold(f32::NEG_INFINITY, f32::max);
             if boxes.is_empty() {
                 continue;
             }
-            if !lo.is_finite() || !hi.is_finite() || lo > hi {
-                return None;
-            }
-            out.origin[a] = lo;
-            let dec =
-                |e: i8, q: u8| lo + q as f32 * f32::from_bits(((e as i32 + 127) as u32) << 23);
-            let e = BVH4Q_EXP.clone().find(|&e| dec(e, 255) >= hi)?;
+            let (origin, e, qs) = quantise_axis(&boxes)?;
+            out.origin[a] = origin;
             out.exp[a] = e;
-            for (&i, &(bmin, bmax)) in used.iter().zip(&boxes) {
-                // The largest q decoding to <= bmin, the smallest >= bmax
-                // (decoding is monotonic in q).
-                let s = f32::from_bits(((e as i32 + 127) as u32) << 23);
-                let mut qmin = ((bmin - lo) / s).floor().clamp(0.0, 255.0) as u8;
-                while qmin > 0 && dec(e, qmin) > bmin {
-                    qmin -= 1;
-                }
-                while qmin < 255 && dec(e, qmin + 1) <= bmin {
-                    qmin += 1;
-                }
-                let mut qmax = ((bmax - lo) / s).ceil().clamp(0.0, 255.0) as u8;
-                while qmax < 255 && dec(e, qmax) < bmax {
-                    qmax += 1;
-                }
-                while qmax > 0 && dec(e, qmax - 1) >= bmax {
-                    qmax -= 1;
-                }
-                if dec(e, qmin) > bmin || dec(e, qmax) < bmax {
-                    return None;
-                }
+            for (&i, (qmin, qmax)) in used.iter().zip(qs) {
                 out.q[4 * a + i] = qmin;
                 out.q[12 + 4 * a + i] = qmax;
+            }
+        }
+        Some(out)
+    }
+}
+
+/// `2^e` for an exponent in [`BVH4Q_EXP`].
+fn pow2(e: i8) -> f32 {
+    f32::from_bits(((e as i32 + 127) as u32) << 23)
+}
+
+/// One axis of a quantised node: the origin (the smallest min plane), the
+/// smallest exponent whose 255 steps reach the largest max plane, and for
+/// each `(min, max)` the largest `q` decoding to `<= min` and the smallest
+/// decoding to `>= max` (decoding, `origin + q * 2^e`, is monotonic in `q`).
+/// `None` when a plane is not finite or a box is inverted.
+fn quantise_axis(boxes: &[(f32, f32)]) -> Option<(f32, i8, Vec<(u8, u8)>)> {
+    let lo = boxes.iter().map(|b| b.0).fold(f32::INFINITY, f32::min);
+    let hi = boxes.iter().map(|b| b.1).fold(f32::NEG_INFINITY, f32::max);
+    if !lo.is_finite() || !hi.is_finite() || lo > hi {
+        return None;
+    }
+    let dec = |e: i8, q: u8| lo + q as f32 * pow2(e);
+    let e = BVH4Q_EXP.clone().find(|&e| dec(e, 255) >= hi)?;
+    let s = pow2(e);
+    let mut out = Vec::with_capacity(boxes.len());
+    for &(bmin, bmax) in boxes {
+        if !(bmin <= bmax) {
+            return None;
+        }
+        let mut qmin = ((bmin - lo) / s).floor().clamp(0.0, 255.0) as u8;
+        while qmin > 0 && dec(e, qmin) > bmin {
+            qmin -= 1;
+        }
+        while qmin < 255 && dec(e, qmin + 1) <= bmin {
+            qmin += 1;
+        }
+        let mut qmax = ((bmax - lo) / s).ceil().clamp(0.0, 255.0) as u8;
+        while qmax < 255 && dec(e, qmax) < bmax {
+            qmax += 1;
+        }
+        while qmax > 0 && dec(e, qmax - 1) >= bmax {
+            qmax -= 1;
+        }
+        if dec(e, qmin) > bmin || dec(e, qmax) < bmax {
+            return None;
+        }
+        out.push((qmin, qmax));
+    }
+    Some((lo, e, out))
+}
+
+/// [`Bvh8QNode::count`] of an interior child; a leaf has 1 to
+/// [`BVH8Q_MAX_LEAF`] triangles.
+pub const BVH8Q_MAX_LEAF: u32 = u16::MAX as u32;
+
+/// A node of the 8-wide quantised BVH (depth-first, root at 0, every
+/// interior child after its parent), 128 bytes: two cache lines in a
+/// 64-byte aligned section. The first line holds everything the child-box
+/// test reads (`origin`, `exp`, `used`, `q`), the second what the traversal
+/// reads for the children it enters (`child`, `count`).
+///
+/// The child boxes are 8-bit offsets from `origin` in steps of `2^exp` per
+/// axis, decoded as `origin[a] + (q as f32) * 2^exp[a]` in `f32` (the
+/// product is exact, the sum rounds to nearest), rounded outward by
+/// [`Bvh8QNode::quantise`] so every decoded box contains the exact one.
+/// `q` holds the planes `min_x, min_y, min_z, max_x, max_y, max_z` as 8
+/// bytes each (slot `i` at byte `8 * plane + i`). Child slot `i` is
+/// - empty when bit `i` of `used` is clear: `child == BVH4_EMPTY`,
+///   `count == 0`, `q` min 255 and max 0;
+/// - a leaf when `count[i] > 0`: `count[i]` triangles from `child[i]`;
+/// - an interior node when `count[i] == 0`: node `child[i]`.
+///
+/// Used slots come first, in the binary tree's depth-first order, so leaf
+/// ranges increase with the slot. `_reserved` is zero.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct Bvh8QNode {
+    pub origin: [f32; 3],
+    pub exp: [i8; 3],
+    pub used: u8,
+    pub q: [u8; 48],
+    pub child: [u32; 8],
+    pub count: [u16; 8],
+    pub _reserved: [u32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<Bvh8QNode>() == 128);
+const _: () = assert!(std::mem::offset_of!(Bvh8QNode, child) == 64);
+
+impl Bvh8QNode {
+    /// A node whose eight slots are empty.
+    pub const EMPTY: Bvh8QNode = Bvh8QNode {
+        origin: [0.0; 3],
+        exp: [*BVH4Q_EXP.start(); 3],
+        used: 0,
+        q: {
+            let mut q = [0u8; 48];
+            let mut k = 0;
+            while k < 24 {
+                q[k] = 255;
+                k += 1;
+            }
+            q
+        },
+        child: [BVH4_EMPTY; 8],
+        count: [0; 8],
+        _reserved: [0; 4],
+    };
+
+    /// `2^exp[a]`.
+    pub fn scale(&self, a: usize) -> f32 {
+        pow2(self.exp[a])
+    }
+
+    /// Whether slot `i` holds no child.
+    pub fn is_empty_slot(&self, i: usize) -> bool {
+        self.used >> i & 1 == 0
+    }
+
+    /// The decoded box of slot `i` as `(min, max)`.
+    pub fn slot_box(&self, i: usize) -> ([f32; 3], [f32; 3]) {
+        let d = |a: usize, k: usize| self.origin[a] + self.q[k + i] as f32 * self.scale(a);
+        (
+            std::array::from_fn(|a| d(a, 8 * a)),
+            std::array::from_fn(|a| d(a, 8 * a + 24)),
+        )
+    }
+
+    /// A node of up to 8 used slots `(min, max, child, count)` (slot `i`
+    /// from `slots[i]`; `count == 0` for an interior child, whose `child`
+    /// may be patched later), boxes rounded outward. `None` when there are
+    /// no or more than 8 slots, a leaf has more than [`BVH8Q_MAX_LEAF`]
+    /// triangles, or a box is not finite or inverted.
+    pub fn quantise(slots: &[([f32; 3], [f32; 3], u32, u32)]) -> Option<Bvh8QNode> {
+        if slots.is_empty() || slots.len() > 8 {
+            return None;
+        }
+        let mut out = Bvh8QNode::EMPTY;
+        for (i, &(_, _, child, count)) in slots.iter().enumerate() {
+            if count > BVH8Q_MAX_LEAF {
+                return None;
+            }
+            out.used |= 1 << i;
+            out.child[i] = child;
+            out.count[i] = count as u16;
+        }
+        for a in 0..3 {
+            let boxes: Vec<(f32, f32)> = slots.iter().map(|s| (s.0[a], s.1[a])).collect();
+            let (origin, e, qs) = quantise_axis(&boxes)?;
+            out.origin[a] = origin;
+            out.exp[a] = e;
+            for (i, (qmin, qmax)) in qs.into_iter().enumerate() {
+                out.q[8 * a + i] = qmin;
+                out.q[24 + 8 * a + i] = qmax;
             }
         }
         Some(out)

@@ -9,7 +9,7 @@
 //! section, else the 4-wide [`Bvh4Intersector`] on `bvh4-nodes`); the
 //! renderers are generic over [`Intersector`].
 
-use super::bvh4::{Bvh4Intersector, Bvh4QIntersector};
+use super::bvh4::{Bvh4Intersector, Bvh4QIntersector, Bvh8QIntersector};
 use super::triangle::{intersect_sheared, ShearedRay, TriHit};
 use super::{gamma, Ray};
 use formats::{BvhNode, Triangle};
@@ -263,13 +263,16 @@ pub enum Accel<'a> {
     Bvh(BvhIntersector<'a>),
     Bvh4(Bvh4Intersector<'a>),
     Bvh4Q(Bvh4QIntersector<'a>),
+    Bvh8Q(Bvh8QIntersector<'a>),
 }
 
 impl<'a> Accel<'a> {
     /// The quantised 4-wide BVH when the blob has one, else the `f32`
     /// 4-wide one, else the binary BVH, else the linear intersector.
     pub fn new(blob: &formats::Blob<'a>) -> Accel<'a> {
-        if !blob.bvh4q_nodes.is_empty() {
+        if !blob.bvh8q_nodes.is_empty() {
+            Accel::Bvh8Q(Bvh8QIntersector::new(blob.triangles, blob.bvh8q_nodes))
+        } else if !blob.bvh4q_nodes.is_empty() {
             Accel::Bvh4Q(Bvh4QIntersector::new(blob.triangles, blob.bvh4q_nodes))
         } else if !blob.bvh4_nodes.is_empty() {
             Accel::Bvh4(Bvh4Intersector::new(blob.triangles, blob.bvh4_nodes))
@@ -292,6 +295,7 @@ impl<'a> Accel<'a> {
             Accel::Bvh(_) => "bvh",
             Accel::Bvh4(_) => "bvh4",
             Accel::Bvh4Q(_) => "bvh4q",
+            Accel::Bvh8Q(_) => "bvh8q",
         }
     }
 }
@@ -303,6 +307,7 @@ impl Intersector for Accel<'_> {
             Accel::Bvh(i) => i.closest_hit(ray, t_max),
             Accel::Bvh4(i) => i.closest_hit(ray, t_max),
             Accel::Bvh4Q(i) => i.closest_hit(ray, t_max),
+            Accel::Bvh8Q(i) => i.closest_hit(ray, t_max),
         }
     }
 
@@ -312,6 +317,7 @@ impl Intersector for Accel<'_> {
             Accel::Bvh(i) => i.any_hit(ray, t_max),
             Accel::Bvh4(i) => i.any_hit(ray, t_max),
             Accel::Bvh4Q(i) => i.any_hit(ray, t_max),
+            Accel::Bvh8Q(i) => i.any_hit(ray, t_max),
         }
     }
 }

@@ -30,8 +30,9 @@
 use super::accel::{Hit, Intersector, LinearIntersector};
 use super::triangle::{intersect_sheared, ShearedRay, TriHit};
 use super::{gamma, Ray};
-use formats::{Bvh4Node, Bvh4QNode, Triangle};
+use formats::{Bvh4Node, Bvh4QNode, Bvh8QNode, Triangle};
 use glam::Vec3;
+use std::mem::MaybeUninit;
 
 /// Far slab distances are scaled by this so that rounding never culls a box
 /// the ray touches (pbrt-v4).
@@ -40,11 +41,12 @@ const FAR_SCALE: f32 = 1.0 + 2.0 * gamma(3);
 /// beyond `t * LOOSE` are culled: a few ulps more than `t` so that exact
 /// ties are still found wherever they are in the tree.
 const LOOSE: f32 = 1.0 + 4.0 * gamma(3);
-/// Traversal stack entries. A wide level pushes at most 3, and a collapsed
+/// Traversal stack entries. A wide level pushes at most 7, and a collapsed
 /// binary BVH is at most as deep as the binary one (whose traversal allows
-/// 64 levels). A deeper (crafted) BVH falls back to the linear test for
-/// that ray rather than failing.
-const STACK: usize = 96;
+/// 64 levels), but the compiler's trees are far shallower (depth 10 at 1M
+/// triangles). A deeper (crafted) BVH that overflows it falls back to the
+/// linear test for that ray rather than failing. Not initialised per ray.
+const STACK: usize = 128;
 
 /// Which implementation of the child-box test a [`Bvh4Intersector`] uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -95,13 +97,15 @@ impl Simd {
     }
 }
 
-/// A 4-wide node layout the traversal reads: [`Bvh4Node`] (`f32` boxes,
-/// two cache lines) or [`Bvh4QNode`] (8-bit boxes, one line).
+/// A wide node layout the traversal reads: [`Bvh4Node`] (`f32` boxes,
+/// two cache lines), [`Bvh4QNode`] (8-bit boxes, one line) or
+/// [`Bvh8QNode`] (8 children, 8-bit boxes, two lines).
 pub trait WideNode: Copy + Sync + std::fmt::Debug {
     /// Cache lines per node (prefetched when a child node is entered).
     const LINES: usize;
-    /// The four child-box tests with `B`'s implementation.
-    fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 4]);
+    /// The child-box tests with `B`'s implementation: bit `i` of the mask
+    /// for slot `i`, entry distances in the first 4 or 8 lanes.
+    fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 8]);
     fn is_empty(&self, s: usize) -> bool;
     fn child(&self, s: usize) -> u32;
     fn count(&self, s: usize) -> u32;
@@ -110,8 +114,8 @@ pub trait WideNode: Copy + Sync + std::fmt::Debug {
 impl WideNode for Bvh4Node {
     const LINES: usize = 2;
     #[inline(always)]
-    fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
-        B::test(self, ray, limit)
+    fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
+        widen(B::test(self, ray, limit))
     }
     #[inline(always)]
     fn is_empty(&self, s: usize) -> bool {
@@ -130,8 +134,8 @@ impl WideNode for Bvh4Node {
 impl WideNode for Bvh4QNode {
     const LINES: usize = 1;
     #[inline(always)]
-    fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
-        B::test_q(self, ray, limit)
+    fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
+        widen(B::test_q(self, ray, limit))
     }
     #[inline(always)]
     fn is_empty(&self, s: usize) -> bool {
@@ -147,6 +151,32 @@ impl WideNode for Bvh4QNode {
     }
 }
 
+impl WideNode for Bvh8QNode {
+    const LINES: usize = 2;
+    #[inline(always)]
+    fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
+        B::test_q8(self, ray, limit)
+    }
+    #[inline(always)]
+    fn is_empty(&self, s: usize) -> bool {
+        self.is_empty_slot(s)
+    }
+    #[inline(always)]
+    fn child(&self, s: usize) -> u32 {
+        self.child[s]
+    }
+    #[inline(always)]
+    fn count(&self, s: usize) -> u32 {
+        self.count[s] as u32
+    }
+}
+
+/// A 4-lane child test's result in the 8-lane form of [`WideNode::test`].
+#[inline(always)]
+fn widen((mask, t): (u32, [f32; 4])) -> (u32, [f32; 8]) {
+    (mask, [t[0], t[1], t[2], t[3], 0.0, 0.0, 0.0, 0.0])
+}
+
 /// Traverses a 4-wide BVH over the blob's triangles.
 #[derive(Clone, Copy, Debug)]
 pub struct Wide4Intersector<'a, N: WideNode> {
@@ -159,6 +189,8 @@ pub struct Wide4Intersector<'a, N: WideNode> {
 pub type Bvh4Intersector<'a> = Wide4Intersector<'a, Bvh4Node>;
 /// The traversal of quantised 4-wide nodes.
 pub type Bvh4QIntersector<'a> = Wide4Intersector<'a, Bvh4QNode>;
+/// The traversal of quantised 8-wide nodes.
+pub type Bvh8QIntersector<'a> = Wide4Intersector<'a, Bvh8QNode>;
 
 impl<'a, N: WideNode> Wide4Intersector<'a, N> {
     /// With the best child test this CPU supports. `nodes` must be valid
@@ -224,14 +256,16 @@ impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
     }
 }
 
-/// A ray prepared for slab tests against a node seen as `[f32; 32]`
-/// (`min_x` at 0, `min_y` at 4, `min_z` at 8, `max_x` at 12, ...).
+/// A ray prepared for slab tests against a node's planes in the order
+/// `min_x, min_y, min_z, max_x, max_y, max_z`, each an array of one value
+/// per slot (a [`Bvh4Node`] seen as `[f32; 32]`: plane `p` at `4 p`; the
+/// `q` bytes of a quantised node: plane `p` at `W p` for width `W`).
 #[derive(Clone, Copy, Debug)]
 pub struct SlabRay4 {
     o: [f32; 3],
     inv_d: [f32; 3],
-    /// Offset of the near and far plane arrays of each axis: `min` when
-    /// the inverse direction is positive (or +0's +inf), `max` otherwise.
+    /// The near and far plane of each axis: `min` (`a`) when the inverse
+    /// direction is positive (or +0's +inf), `max` (`a + 3`) otherwise.
     near: [usize; 3],
     far: [usize; 3],
 }
@@ -239,9 +273,8 @@ pub struct SlabRay4 {
 impl SlabRay4 {
     pub fn new(ray: &Ray) -> SlabRay4 {
         let inv_d = ray.d.recip().to_array();
-        let near =
-            std::array::from_fn(|a| 4 * a + if inv_d[a].is_sign_negative() { 12 } else { 0 });
-        let far = std::array::from_fn(|a| 4 * a + if inv_d[a].is_sign_negative() { 0 } else { 12 });
+        let near = std::array::from_fn(|a| a + if inv_d[a].is_sign_negative() { 3 } else { 0 });
+        let far = std::array::from_fn(|a| a + if inv_d[a].is_sign_negative() { 0 } else { 3 });
         SlabRay4 {
             o: ray.o.to_array(),
             inv_d,
@@ -259,6 +292,9 @@ pub trait ChildBoxes {
     /// The same on decoded quantised boxes (`origin + q * 2^exp`, in that
     /// order, as [`Bvh4QNode::slot_box`]).
     fn test_q(node: &Bvh4QNode, ray: &SlabRay4, limit: f32) -> (u32, [f32; 4]);
+    /// The eight tests of an 8-wide quantised node (as
+    /// [`Bvh8QNode::slot_box`]).
+    fn test_q8(node: &Bvh8QNode, ray: &SlabRay4, limit: f32) -> (u32, [f32; 8]);
 }
 
 /// The plain `f32` child test.
@@ -274,8 +310,8 @@ impl ChildBoxes for Scalar {
             let mut t0 = 0.0f32;
             let mut t1 = limit;
             for a in 0..3 {
-                let near = (p[r.near[a] + i] - r.o[a]) * r.inv_d[a];
-                let far = (p[r.far[a] + i] - r.o[a]) * r.inv_d[a] * FAR_SCALE;
+                let near = (p[4 * r.near[a] + i] - r.o[a]) * r.inv_d[a];
+                let far = (p[4 * r.far[a] + i] - r.o[a]) * r.inv_d[a] * FAR_SCALE;
                 // As `maxps`/`minps`: the second operand when either is NaN.
                 t0 = if near > t0 { near } else { t0 };
                 t1 = if far < t1 { far } else { t1 };
@@ -295,7 +331,28 @@ impl ChildBoxes for Scalar {
             let mut t0 = 0.0f32;
             let mut t1 = limit;
             for (a, &step) in scale.iter().enumerate() {
-                let plane = |at: usize| node.origin[a] + node.q[at + i] as f32 * step;
+                let plane = |p: usize| node.origin[a] + node.q[4 * p + i] as f32 * step;
+                let near = (plane(r.near[a]) - r.o[a]) * r.inv_d[a];
+                let far = (plane(r.far[a]) - r.o[a]) * r.inv_d[a] * FAR_SCALE;
+                t0 = if near > t0 { near } else { t0 };
+                t1 = if far < t1 { far } else { t1 };
+            }
+            *ti = t0;
+            mask |= ((t0 <= t1) as u32) << i;
+        }
+        (mask, t)
+    }
+
+    #[inline(always)]
+    fn test_q8(node: &Bvh8QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
+        let mut mask = 0;
+        let mut t = [0.0f32; 8];
+        let scale = [node.scale(0), node.scale(1), node.scale(2)];
+        for (i, ti) in t.iter_mut().enumerate() {
+            let mut t0 = 0.0f32;
+            let mut t1 = limit;
+            for (a, &step) in scale.iter().enumerate() {
+                let plane = |p: usize| node.origin[a] + node.q[8 * p + i] as f32 * step;
                 let near = (plane(r.near[a]) - r.o[a]) * r.inv_d[a];
                 let far = (plane(r.far[a]) - r.o[a]) * r.inv_d[a] * FAR_SCALE;
                 t0 = if near > t0 { near } else { t0 };
@@ -332,8 +389,8 @@ impl ChildBoxes for Sse {
             for a in 0..3 {
                 let o = _mm_set1_ps(r.o[a]);
                 let inv = _mm_set1_ps(r.inv_d[a]);
-                let near = _mm_mul_ps(_mm_sub_ps(load(r.near[a]), o), inv);
-                let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(load(r.far[a]), o), inv), scale);
+                let near = _mm_mul_ps(_mm_sub_ps(load(4 * r.near[a]), o), inv);
+                let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(load(4 * r.far[a]), o), inv), scale);
                 // maxps/minps return the second operand when either is
                 // NaN, so a NaN distance leaves the interval unchanged.
                 t0 = _mm_max_ps(near, t0);
@@ -347,38 +404,142 @@ impl ChildBoxes for Sse {
 
     #[inline(always)]
     fn test_q(node: &Bvh4QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
-        use std::arch::x86_64::*;
-        let mut t = [0.0f32; 4];
-        let word = |at: usize| u32::from_le_bytes([0, 1, 2, 3].map(|k| node.q[at + k])) as i32;
-        // Safety: SSE and SSE2 are part of the x86_64 baseline, so these
-        // intrinsics run on every x86_64 CPU; the only memory access is
-        // the store of the 4 floats of `t` (`storeu` needs no alignment).
-        let mask = unsafe {
-            let zero = _mm_setzero_si128();
-            // 4 bytes of `q` widened to 4 exact floats.
-            let load = |at: usize| {
-                let b = _mm_cvtsi32_si128(word(at));
-                _mm_cvtepi32_ps(_mm_unpacklo_epi16(_mm_unpacklo_epi8(b, zero), zero))
-            };
-            let scale = _mm_set1_ps(FAR_SCALE);
-            let mut t0 = _mm_setzero_ps();
-            let mut t1 = _mm_set1_ps(limit);
-            for a in 0..3 {
-                let org = _mm_set1_ps(node.origin[a]);
-                let step = _mm_set1_ps(node.scale(a));
-                let plane = |at: usize| _mm_add_ps(org, _mm_mul_ps(load(at), step));
-                let o = _mm_set1_ps(r.o[a]);
-                let inv = _mm_set1_ps(r.inv_d[a]);
-                let near = _mm_mul_ps(_mm_sub_ps(plane(r.near[a]), o), inv);
-                let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(plane(r.far[a]), o), inv), scale);
-                t0 = _mm_max_ps(near, t0);
-                t1 = _mm_min_ps(far, t1);
-            }
-            _mm_storeu_ps(t.as_mut_ptr(), t0);
-            _mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32
-        };
-        (mask, t)
+        sse_q(
+            &node.origin,
+            node_scales(|a| node.scale(a)),
+            &node.q,
+            4,
+            0,
+            r,
+            limit,
+        )
     }
+
+    #[inline(always)]
+    fn test_q8(node: &Bvh8QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
+        let scales = node_scales(|a| node.scale(a));
+        let (m0, t0) = sse_q(&node.origin, scales, &node.q, 8, 0, r, limit);
+        let (m1, t1) = sse_q(&node.origin, scales, &node.q, 8, 4, r, limit);
+        let t = std::array::from_fn(|i| if i < 4 { t0[i] } else { t1[i - 4] });
+        (m0 | m1 << 4, t)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn node_scales(scale: impl Fn(usize) -> f32) -> [f32; 3] {
+    [scale(0), scale(1), scale(2)]
+}
+
+/// Four slots of a quantised node of width `w` from slot `first` on: the
+/// same arithmetic as [`Scalar::test_q`] in SSE lanes.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn sse_q(
+    origin: &[f32; 3],
+    scales: [f32; 3],
+    q: &[u8],
+    w: usize,
+    first: usize,
+    r: &SlabRay4,
+    limit: f32,
+) -> (u32, [f32; 4]) {
+    use std::arch::x86_64::*;
+    let mut t = [0.0f32; 4];
+    let word = |at: usize| u32::from_le_bytes([0, 1, 2, 3].map(|k| q[at + k])) as i32;
+    // Safety: SSE and SSE2 are part of the x86_64 baseline, so these
+    // intrinsics run on every x86_64 CPU; the only memory access is
+    // the store of the 4 floats of `t` (`storeu` needs no alignment).
+    let mask = unsafe {
+        let zero = _mm_setzero_si128();
+        // 4 bytes of `q` widened to 4 exact floats.
+        let load = |at: usize| {
+            let b = _mm_cvtsi32_si128(word(at));
+            _mm_cvtepi32_ps(_mm_unpacklo_epi16(_mm_unpacklo_epi8(b, zero), zero))
+        };
+        let scale = _mm_set1_ps(FAR_SCALE);
+        let mut t0 = _mm_setzero_ps();
+        let mut t1 = _mm_set1_ps(limit);
+        for a in 0..3 {
+            let org = _mm_set1_ps(origin[a]);
+            let step = _mm_set1_ps(scales[a]);
+            let plane = |p: usize| _mm_add_ps(org, _mm_mul_ps(load(w * p + first), step));
+            let o = _mm_set1_ps(r.o[a]);
+            let inv = _mm_set1_ps(r.inv_d[a]);
+            let near = _mm_mul_ps(_mm_sub_ps(plane(r.near[a]), o), inv);
+            let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(plane(r.far[a]), o), inv), scale);
+            t0 = _mm_max_ps(near, t0);
+            t1 = _mm_min_ps(far, t1);
+        }
+        _mm_storeu_ps(t.as_mut_ptr(), t0);
+        _mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32
+    };
+    (mask, t)
+}
+
+/// The AVX2 child test: [`Sse`] for 4-wide nodes, the eight slots of an
+/// 8-wide node in one pass of 8 lanes (same arithmetic). Used only by the
+/// traversal compiled with AVX2, on CPUs that have it.
+#[cfg(target_arch = "x86_64")]
+struct Avx2;
+
+#[cfg(target_arch = "x86_64")]
+impl ChildBoxes for Avx2 {
+    #[inline(always)]
+    fn test(node: &Bvh4Node, r: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
+        Sse::test(node, r, limit)
+    }
+
+    #[inline(always)]
+    fn test_q(node: &Bvh4QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
+        Sse::test_q(node, r, limit)
+    }
+
+    #[inline(always)]
+    fn test_q8(node: &Bvh8QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
+        // Safety: `Avx2` is private to this module and only the traversal
+        // entered through `x86::closest_avx2` / `x86::any_avx2` (on CPUs
+        // with AVX2) and the tests (after checking for AVX2) use it.
+        unsafe { avx2_q8(node, r, limit) }
+    }
+}
+
+/// [`Scalar::test_q8`] in 8 AVX lanes.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn avx2_q8(node: &Bvh8QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
+    use std::arch::x86_64::*;
+    let mut t = [0.0f32; 8];
+    let q = &node.q;
+    // 8 bytes of `q` widened to 8 exact floats.
+    let load = |p: usize| {
+        let b: [u8; 8] = std::array::from_fn(|k| q[8 * p + k]);
+        let b = _mm_cvtsi64_si128(i64::from_le_bytes(b));
+        _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(b))
+    };
+    let scale = _mm256_set1_ps(FAR_SCALE);
+    let mut t0 = _mm256_setzero_ps();
+    let mut t1 = _mm256_set1_ps(limit);
+    for a in 0..3 {
+        let org = _mm256_set1_ps(node.origin[a]);
+        let step = _mm256_set1_ps(node.scale(a));
+        let plane = |p: usize| _mm256_add_ps(org, _mm256_mul_ps(load(p), step));
+        let o = _mm256_set1_ps(r.o[a]);
+        let inv = _mm256_set1_ps(r.inv_d[a]);
+        let near = _mm256_mul_ps(_mm256_sub_ps(plane(r.near[a]), o), inv);
+        let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(plane(r.far[a]), o), inv), scale);
+        // vmaxps/vminps: the second operand when either is NaN, as SSE.
+        t0 = _mm256_max_ps(near, t0);
+        t1 = _mm256_min_ps(far, t1);
+    }
+    // Safety: stores the 8 floats of `t` (`storeu` needs no alignment).
+    unsafe { _mm256_storeu_ps(t.as_mut_ptr(), t0) };
+    let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32;
+    (mask, t)
 }
 
 /// Entry points compiled with SSE4.1 or AVX2 enabled.
@@ -405,7 +566,7 @@ mod x86 {
         ray: &Ray,
         t_max: f32,
     ) -> Option<Hit> {
-        closest::<Sse, N>(b, ray, t_max)
+        closest::<Avx2, N>(b, ray, t_max)
     }
 
     /// # Safety
@@ -427,7 +588,7 @@ mod x86 {
         ray: &Ray,
         t_max: f32,
     ) -> bool {
-        any::<Sse, N>(b, ray, t_max)
+        any::<Avx2, N>(b, ray, t_max)
     }
 }
 
@@ -504,7 +665,7 @@ fn closest<B: ChildBoxes, N: WideNode>(
     // first hit, as the linear intersector does), boxes against `cull`.
     let mut tri_limit = t_max;
     let mut cull = t_max * LOOSE;
-    let mut stack = [ROOT; STACK];
+    let mut stack = [const { MaybeUninit::<Entry>::uninit() }; STACK];
     let mut sp = 0usize;
     let mut cur = ROOT;
     loop {
@@ -528,7 +689,7 @@ fn closest<B: ChildBoxes, N: WideNode>(
             let node = &nodes[cur.child as usize];
             let (mut mask, t) = node.test::<B>(&slab, cull);
             // Hit children sorted near to far (stable: slot order on ties).
-            let mut hits = [ROOT; 4];
+            let mut hits = [ROOT; 8];
             let mut n = 0;
             while mask != 0 {
                 let s = mask.trailing_zeros() as usize;
@@ -555,7 +716,7 @@ fn closest<B: ChildBoxes, N: WideNode>(
                     return bvh.linear().closest_hit(ray, t_max);
                 }
                 for &e in hits[1..n].iter().rev() {
-                    stack[sp] = e;
+                    stack[sp] = MaybeUninit::new(e);
                     sp += 1;
                 }
                 cur = hits[0];
@@ -567,8 +728,10 @@ fn closest<B: ChildBoxes, N: WideNode>(
                 return best;
             }
             sp -= 1;
-            if stack[sp].t <= cull {
-                cur = stack[sp];
+            // Safety: every entry below the top of the stack was written.
+            let e = unsafe { stack[sp].assume_init() };
+            if e.t <= cull {
+                cur = e;
                 break;
             }
         }
@@ -586,7 +749,7 @@ fn any<B: ChildBoxes, N: WideNode>(bvh: &Wide4Intersector<N>, ray: &Ray, t_max: 
     }
     let slab = SlabRay4::new(ray);
     let cull = t_max * LOOSE;
-    let mut stack = [0u32; STACK];
+    let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
     let mut sp = 0usize;
     let mut cur = 0u32;
     loop {
@@ -618,7 +781,7 @@ fn any<B: ChildBoxes, N: WideNode>(bvh: &Wide4Intersector<N>, ray: &Ray, t_max: 
                 if sp == STACK {
                     return bvh.linear().any_hit(ray, t_max);
                 }
-                stack[sp] = child;
+                stack[sp] = MaybeUninit::new(child);
                 sp += 1;
             }
         }
@@ -626,7 +789,8 @@ fn any<B: ChildBoxes, N: WideNode>(bvh: &Wide4Intersector<N>, ray: &Ray, t_max: 
             return false;
         }
         sp -= 1;
-        cur = stack[sp];
+        // Safety: every entry below the top of the stack was written.
+        cur = unsafe { stack[sp].assume_init() };
     }
 }
 
