@@ -504,39 +504,43 @@ impl ChildBoxes for Avx2 {
     }
 }
 
-/// [`Scalar::test_q8`] in 8 AVX lanes.
+/// [`Scalar::test_q8`] in 8 AVX lanes. Not itself compiled with AVX2 (a
+/// `target_feature` function is not inlined into its generic caller): it
+/// is always inlined, and so are its intrinsics once it sits in the
+/// AVX2-compiled traversal.
 ///
 /// # Safety
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline]
+#[inline(always)]
 unsafe fn avx2_q8(node: &Bvh8QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
     use std::arch::x86_64::*;
     let mut t = [0.0f32; 8];
     let q = &node.q;
-    // 8 bytes of `q` widened to 8 exact floats.
-    let load = |p: usize| {
-        let b: [u8; 8] = std::array::from_fn(|k| q[8 * p + k]);
-        let b = _mm_cvtsi64_si128(i64::from_le_bytes(b));
-        _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(b))
-    };
+    // No closures here: they would be functions of their own, compiled
+    // without AVX, and the intrinsics in them would not be inlined.
     let scale = _mm256_set1_ps(FAR_SCALE);
     let mut t0 = _mm256_setzero_ps();
     let mut t1 = _mm256_set1_ps(limit);
     for a in 0..3 {
         let org = _mm256_set1_ps(node.origin[a]);
         let step = _mm256_set1_ps(node.scale(a));
-        let plane = |p: usize| _mm256_add_ps(org, _mm256_mul_ps(load(p), step));
+        // 8 bytes of `q` widened to 8 exact floats, then decoded.
+        let bytes = |p: usize| i64::from_le_bytes(q[8 * p..8 * p + 8].try_into().unwrap());
+        let qn = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(bytes(r.near[a])));
+        let qf = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(bytes(r.far[a])));
+        let pn = _mm256_add_ps(org, _mm256_mul_ps(_mm256_cvtepi32_ps(qn), step));
+        let pf = _mm256_add_ps(org, _mm256_mul_ps(_mm256_cvtepi32_ps(qf), step));
         let o = _mm256_set1_ps(r.o[a]);
         let inv = _mm256_set1_ps(r.inv_d[a]);
-        let near = _mm256_mul_ps(_mm256_sub_ps(plane(r.near[a]), o), inv);
-        let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(plane(r.far[a]), o), inv), scale);
+        let near = _mm256_mul_ps(_mm256_sub_ps(pn, o), inv);
+        let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(pf, o), inv), scale);
         // vmaxps/vminps: the second operand when either is NaN, as SSE.
         t0 = _mm256_max_ps(near, t0);
         t1 = _mm256_min_ps(far, t1);
     }
-    // Safety: stores the 8 floats of `t` (`storeu` needs no alignment).
+    // Safety (of the whole body): the caller guarantees AVX2; the store
+    // writes the 8 floats of `t` (`storeu` needs no alignment).
     unsafe { _mm256_storeu_ps(t.as_mut_ptr(), t0) };
     let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32;
     (mask, t)
