@@ -305,24 +305,21 @@ fn compile_source(
         }
     }
 
-    // The kernel traverses a 4-wide BVH (faster than the binary one on every
-    // workload measured, docs/performance.md). Its quantised copy (one cache
-    // line a node instead of two; 8% faster closest hit and 11% faster any
-    // hit on the 1M grid) is what the kernel uses; the `f32` one is written
-    // too, as the exact boxes the quantised ones were rounded out from.
+    // The kernel traverses an 8-wide BVH with quantised boxes (two cache
+    // lines a node; 25-30% faster than the quantised 4-wide one on the 1M
+    // grid, docs/performance.md), the only BVH section written. Should a
+    // node not quantise (it cannot for the trees `accel` builds: leaves of
+    // at most `MAX_LEAF` triangles, finite boxes), the exact `f32` 4-wide
+    // tree is written instead.
     let t = Instant::now();
-    let wide = bvh
-        .as_ref()
-        .map_or_else(Vec::new, |b| accel_wide::collapse4(&b.nodes));
-    let quantised: Vec<formats::Bvh4QNode> = wide
-        .iter()
-        .map(formats::Bvh4QNode::quantise)
-        .collect::<Option<_>>()
-        .unwrap_or_default();
     let eight = bvh
         .as_ref()
-        .and_then(|b| accel_wide::collapse8(&b.nodes))
-        .unwrap_or_default();
+        .map_or_else(|| Some(Vec::new()), |b| accel_wide::collapse8(&b.nodes));
+    let wide = match (&eight, &bvh) {
+        (None, Some(b)) => accel_wide::collapse4(&b.nodes),
+        _ => Vec::new(),
+    };
+    let eight = eight.unwrap_or_default();
     if let Some((_, d)) = timings.iter_mut().find(|(name, _)| *name == "accel") {
         *d += t.elapsed();
     }
@@ -349,9 +346,6 @@ fn compile_source(
         .pod(SectionKind::TriInfo, &emitted.tri_info);
     if !wide.is_empty() {
         w.pod(SectionKind::Bvh4Nodes, &wide);
-    }
-    if !quantised.is_empty() {
-        w.pod(SectionKind::Bvh4QNodes, &quantised);
     }
     if !eight.is_empty() {
         w.pod(SectionKind::Bvh8QNodes, &eight);

@@ -804,50 +804,69 @@ pub fn bvh_stats(nodes: &[BvhNode]) -> BvhStats {
 /// the binary tree's; the SAH cost counts one traversal step per 4-wide node
 /// visited. Never panics; the depth walk is bounded by the node count.
 pub fn bvh4_stats(nodes: &[Bvh4Node]) -> BvhStats {
+    wide_stats(nodes.len(), std::mem::size_of_val(nodes), 4, |i, k| {
+        let n = &nodes[i];
+        (!n.is_empty_slot(k)).then(|| (n.slot_box(k), n.child[k], n.count[k]))
+    })
+}
+
+/// [`bvh4_stats`] of an 8-wide quantised BVH, on the decoded boxes.
+pub fn bvh8q_stats(nodes: &[Bvh8QNode]) -> BvhStats {
+    wide_stats(nodes.len(), std::mem::size_of_val(nodes), 8, |i, k| {
+        let n = &nodes[i];
+        (!n.is_empty_slot(k)).then(|| (n.slot_box(k), n.child[k], u32::from(n.count[k])))
+    })
+}
+
+/// The stats of a wide BVH of `len` nodes of `width` slots, slot `k` of
+/// node `i` given by `slot(i, k)` (`None` when empty) as its box, child and
+/// count.
+fn wide_stats(
+    len: usize,
+    bytes: usize,
+    width: usize,
+    slot: impl Fn(usize, usize) -> Option<(([f32; 3], [f32; 3]), u32, u32)>,
+) -> BvhStats {
     let area = |(lo, hi): ([f32; 3], [f32; 3])| half_area(lo, hi);
     let mut s = BvhStats {
-        nodes: nodes.len() as u64,
-        bytes: std::mem::size_of_val(nodes) as u64,
+        nodes: len as u64,
+        bytes: bytes as u64,
         ..BvhStats::default()
     };
-    let Some(root) = nodes.first() else {
+    if len == 0 {
         return s;
-    };
-    let root_box = (0..4)
-        .filter(|&i| !root.is_empty_slot(i))
-        .map(|i| root.slot_box(i))
-        .fold(
-            ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
-            |(lo, hi), (l, h)| {
-                (
-                    std::array::from_fn(|a| lo[a].min(l[a])),
-                    std::array::from_fn(|a| hi[a].max(h[a])),
-                )
-            },
-        );
+    }
+    let root_box = (0..width).filter_map(|k| slot(0, k)).map(|x| x.0).fold(
+        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+        |(lo, hi), (l, h)| {
+            (
+                std::array::from_fn(|a| lo[a].min(l[a])),
+                std::array::from_fn(|a| hi[a].max(h[a])),
+            )
+        },
+    );
     let root_area = area(root_box);
     s.sah_cost = 1.0;
     // (node, depth) still to visit; children come after their parent.
     let mut stack = vec![(0usize, 0u32)];
     while let Some((i, depth)) = stack.pop() {
-        let Some(n) = nodes.get(i) else { continue };
-        for k in 0..4 {
-            if n.is_empty_slot(k) {
-                continue;
-            }
+        if i >= len {
+            continue;
+        }
+        for (bounds, child, count) in (0..width).filter_map(|k| slot(i, k)) {
             let w = if root_area > 0.0 {
-                area(n.slot_box(k)) / root_area
+                area(bounds) / root_area
             } else {
                 1.0
             };
-            if n.count[k] > 0 {
-                s.sah_cost += w * n.count[k] as f64;
+            if count > 0 {
+                s.sah_cost += w * count as f64;
                 s.leaves += 1;
-                s.max_leaf = s.max_leaf.max(n.count[k]);
+                s.max_leaf = s.max_leaf.max(count);
                 s.max_depth = s.max_depth.max(depth + 1);
-            } else if (n.child[k] as usize) > i && stack.len() < nodes.len() {
+            } else if (child as usize) > i && stack.len() < len {
                 s.sah_cost += w;
-                stack.push((n.child[k] as usize, depth + 1));
+                stack.push((child as usize, depth + 1));
             }
         }
     }

@@ -190,9 +190,16 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
     if !blob.bvh4q_nodes.is_empty() {
         let _ = writeln!(
             s,
-            "  bvh4q        {} quantised nodes ({}), traversed by the kernel",
+            "  bvh4q        {} quantised nodes ({})",
             blob.bvh4q_nodes.len(),
             bytes(std::mem::size_of_val(blob.bvh4q_nodes) as u64),
+        );
+    }
+    if !blob.bvh8q_nodes.is_empty() {
+        bvh_line(
+            &mut s,
+            "bvh8q",
+            &formats::blob::bvh8q_stats(blob.bvh8q_nodes),
         );
     }
     let b = &m.bounds;
@@ -208,7 +215,7 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
 fn bvh_line(s: &mut String, label: &str, b: &formats::blob::BvhStats) {
     let _ = writeln!(
         s,
-        "  {label}         {} nodes ({}), {} leaves of up to {} triangles, max depth {}, SAH cost {:.2}",
+        "  {label:<13}{} nodes ({}), {} leaves of up to {} triangles, max depth {}, SAH cost {:.2}",
         b.nodes,
         bytes(b.bytes),
         b.leaves,

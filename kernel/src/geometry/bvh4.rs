@@ -811,7 +811,7 @@ mod tests {
             .map(|n| Bvh4QNode::quantise(n).unwrap())
             .collect()
     }
-    use scenec::accel_wide::collapse4;
+    use scenec::accel_wide::{collapse4, collapse8};
 
     /// Every child test this CPU can run.
     fn all_simd() -> Vec<Simd> {
@@ -883,12 +883,15 @@ mod tests {
         (Ray::new(o, d), t_max)
     }
 
-    /// Checks every child test, on `wide` and on its quantisation, against
-    /// the linear intersector on `rays`; returns how many hit.
-    fn agree(tris: &[Triangle], wide: &[Bvh4Node], rays: &[(Ray, f32)]) -> usize {
-        let q = quantised(wide);
+    /// Checks every child test, on the 4-wide collapse of `binary`, on its
+    /// quantisation and on the 8-wide quantised collapse, against the
+    /// linear intersector on `rays`; returns how many hit.
+    fn agree(tris: &[Triangle], binary: &[BvhNode], rays: &[(Ray, f32)]) -> usize {
+        let wide = collapse4(binary);
+        let q = quantised(&wide);
         agree_nodes(tris, &q, rays);
-        agree_nodes(tris, wide, rays)
+        agree_nodes(tris, &collapse8(binary).unwrap(), rays);
+        agree_nodes(tris, &wide, rays)
     }
 
     fn agree_nodes<N: WideNode>(tris: &[Triangle], wide: &[N], rays: &[(Ray, f32)]) -> usize {
@@ -918,9 +921,9 @@ mod tests {
         let mut rng = Rng::new(3, 4);
         for (n, leaf) in [(1, 1), (2, 1), (5, 1), (300, 1), (300, 4), (700, 3)] {
             let (tris, nodes) = build_bvh(&random_soup(&mut rng, n));
-            let wide = collapse4(&merge_leaves(&nodes, leaf));
+            let binary = merge_leaves(&nodes, leaf);
             let rays: Vec<_> = (0..3000).map(|_| random_ray(&mut rng)).collect();
-            let hits = agree(&tris, &wide, &rays);
+            let hits = agree(&tris, &binary, &rays);
             assert!(
                 n < 100 || hits > 100,
                 "only {hits} hits: the test is too weak"
@@ -955,7 +958,7 @@ mod tests {
         }
         let (tris, nodes) = build_bvh(&tris);
         for leaf in [1, 2, 4] {
-            let wide = collapse4(&merge_leaves(&nodes, leaf));
+            let binary = merge_leaves(&nodes, leaf);
             let mut rays: Vec<_> = (0..3000).map(|_| random_ray(&mut rng)).collect();
             for _ in 0..1000 {
                 let o = Vec3::new(rng.uniform() * 6.0, rng.uniform() * 4.0, 9.0);
@@ -964,7 +967,7 @@ mod tests {
                 // Straight down the z axis too: the entry distance is exact.
                 rays.push((Ray::new(o, Vec3::NEG_Z), f32::INFINITY));
             }
-            let hits = agree(&tris, &wide, &rays);
+            let hits = agree(&tris, &binary, &rays);
             assert!(hits > 1500, "{hits}");
         }
     }
@@ -994,7 +997,6 @@ mod tests {
             }
         }
         let (tris, nodes) = build_bvh(&tris);
-        let wide = collapse4(&nodes);
         let lin = LinearIntersector { triangles: &tris };
         let mut rays = vec![];
         let grid = [-0.5, 0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5];
@@ -1020,7 +1022,7 @@ mod tests {
                 }
             }
         }
-        let hits = agree(&tris, &wide, &rays);
+        let hits = agree(&tris, &nodes, &rays);
         assert!(hits > rays.len() / 6, "{hits} of {}", rays.len());
         // Rays from anywhere aimed at points on the edges of the (flat) face
         // triangles: there the entry and exit distances of the flat boxes
@@ -1035,7 +1037,7 @@ mod tests {
             let o = v3(&mut rng) * 8.0 - 3.0;
             rays.push((Ray::new(o, target - o), f32::INFINITY));
         }
-        let hits = agree(&tris, &wide, &rays);
+        let hits = agree(&tris, &nodes, &rays);
         assert!(hits > rays.len() / 2, "{hits} of {}", rays.len());
         // A ray along the top face plane z = 1 hits the wall x = 1 at its edge.
         let ray = Ray::new(Vec3::new(-1.0, 0.5, 1.0), Vec3::X);
@@ -1113,6 +1115,81 @@ mod tests {
             // Empty slots are never entered.
             for s in (0..4).filter(|&s| node.child[s] == BVH4_EMPTY) {
                 assert_eq!(m0 >> s & 1, 0);
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn simd_8_wide_child_test_equals_scalar_bit_for_bit() {
+        let mut rng = Rng::new(17, 18);
+        let pick = |rng: &mut Rng, xs: &[f32]| xs[rng.next_u32() as usize % xs.len()];
+        let special = [0.0, -0.0, 1.0, -1.0, 0.5, 2.0];
+        let avx2 = Simd::Avx2.is_available();
+        for k in 0..20000 {
+            let used = 1 + rng.next_u32() as usize % 8;
+            let slots: Vec<_> = (0..used)
+                .map(|s| {
+                    let mut lo = [0.0; 3];
+                    let mut hi = [0.0; 3];
+                    for a in 0..3 {
+                        let x = if rng.uniform() < 0.3 {
+                            pick(&mut rng, &special)
+                        } else {
+                            rng.uniform() * 4.0 - 2.0
+                        };
+                        let w = if rng.uniform() < 0.2 {
+                            0.0
+                        } else {
+                            rng.uniform()
+                        };
+                        lo[a] = x;
+                        hi[a] = x + w;
+                    }
+                    (lo, hi, s as u32, 1)
+                })
+                .collect();
+            let node = Bvh8QNode::quantise(&slots).unwrap();
+            let comp = |rng: &mut Rng| {
+                if rng.uniform() < 0.25 {
+                    pick(rng, &special)
+                } else {
+                    rng.uniform() * 6.0 - 3.0
+                }
+            };
+            let o = Vec3::new(comp(&mut rng), comp(&mut rng), comp(&mut rng));
+            let d = Vec3::new(comp(&mut rng), comp(&mut rng), comp(&mut rng));
+            let ray = SlabRay4::new(&Ray::new(o, d));
+            let limit = match k % 4 {
+                0 => f32::INFINITY,
+                1 => 0.0,
+                _ => rng.uniform() * 3.0,
+            };
+            let (m0, t0) = Scalar::test_q8(&node, &ray, limit);
+            let mut results = vec![Sse::test_q8(&node, &ray, limit)];
+            if avx2 {
+                results.push(Avx2::test_q8(&node, &ray, limit));
+            }
+            for (m1, t1) in results {
+                assert_eq!(m0, m1, "{node:?} {ray:?} {limit}");
+                for s in (0..8).filter(|s| m0 >> s & 1 == 1) {
+                    assert_eq!(t0[s].to_bits(), t1[s].to_bits());
+                }
+            }
+            // Empty slots are never entered; every exact box entered is
+            // entered by its outward-rounded one, no later.
+            assert_eq!(m0 >> used, 0);
+            for (s, chunk) in slots.chunks(4).enumerate() {
+                let mut exact = Bvh4Node::EMPTY;
+                for (i, &(lo, hi, _, _)) in chunk.iter().enumerate() {
+                    exact.set_slot_box(i, lo, hi);
+                    exact.child[i] = 0;
+                }
+                let (me, te) = Scalar::test(&exact, &ray, limit);
+                for i in (0..chunk.len()).filter(|i| me >> i & 1 == 1) {
+                    assert_eq!(m0 >> (4 * s + i) & 1, 1, "{node:?} {ray:?} {limit}");
+                    assert!(t0[4 * s + i] <= te[i]);
+                }
             }
         }
     }
