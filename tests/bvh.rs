@@ -1,24 +1,27 @@
-//! The compiler's BVH end to end. scenec writes only the 4-wide section
-//! (`bvh4-nodes`), collapsed from its binary SAH tree; the kernel and the
-//! format still take a binary `bvh-nodes` section too. Tested here: every
-//! compiled scene with intersector `bvh` carries a valid 4-wide tree over
-//! its triangles in leaf order, and it is exactly the collapse of the
-//! binary tree the IR's `bvh:` line describes; moving the triangles into
-//! leaf order loses or changes no record; the kernel's traversals (4-wide
-//! through `Accel::new`, each SIMD child test, and binary) give the same
-//! closest hit as the linear test; crafted trees of either kind are
-//! rejected at load. (That the tree and the whole blob do not depend on the
+//! The compiler's BVH end to end. scenec writes only the quantised 8-wide
+//! section (`bvh8q-nodes`), collapsed from its binary SAH tree; the kernel
+//! and the format still take a binary `bvh-nodes` section and the 4-wide
+//! `bvh4-nodes` / `bvh4q-nodes` ones too (earlier compilers wrote them;
+//! here they are rebuilt from the binary tree, [`four_wide`]). Tested here:
+//! every compiled scene with intersector `bvh` carries a valid 8-wide tree
+//! over its triangles in leaf order, and it is exactly the collapse of the
+//! binary tree the IR's `bvh:` line describes, as is the 4-wide tree
+//! rebuilt from it; moving the triangles into leaf order loses or changes
+//! no record; the kernel's traversals (8-wide through `Accel::new`, 8- and
+//! 4-wide with each SIMD child test, and binary) give the same closest hit
+//! as the linear test; crafted trees of every kind are rejected at load. (That the tree and the whole blob do not depend on the
 //! thread count is tested in `compiler/src/accel.rs`, where rayon is at
 //! hand.)
 
-use formats::blob::{bvh4_stats, bvh_stats, BvhStats};
+use formats::blob::{bvh4_stats, bvh8q_stats, bvh_stats, BvhStats};
 use formats::{
-    AlignedBuf, Blob, BlobError, BlobWriter, Bvh4Node, Bvh4QNode, BvhNode, Header, Intersector,
-    SectionKind, Triangle, BVH4_EMPTY, HEADER_CHECKSUM_AT, SECTION_ALIGN,
+    AlignedBuf, Blob, BlobError, BlobWriter, Bvh4Node, Bvh4QNode, Bvh8QNode, BvhNode, Header,
+    Intersector, SectionKind, Triangle, BVH4_EMPTY, HEADER_CHECKSUM_AT, SECTION_ALIGN,
 };
 use glam::Vec3;
 use kernel::geometry::{
-    Accel, Bvh4Intersector, Bvh4QIntersector, Hit, Intersector as _, LinearIntersector, Ray, Simd,
+    Accel, Bvh4Intersector, Bvh4QIntersector, Bvh8QIntersector, Hit, Intersector as _,
+    LinearIntersector, Ray, Simd,
 };
 use kiln_tests::{compile, compile_text, xml_files};
 use scenec::accel::{Bvh, MAX_LEAF};
@@ -267,7 +270,8 @@ fn check4(nodes: &[Bvh4Node], triangles: &[Triangle]) -> Result<Vec<u32>, String
 
 /// The binary tree the compiler collapsed: its SAH build over the
 /// triangles in bake order (the linear blob's `l`) puts them in exactly the
-/// BVH blob's order and collapses to exactly its 4-wide section.
+/// BVH blob's order and collapses to exactly its 8-wide section (or, in a
+/// blob of [`four_wide`], its 4-wide sections).
 fn binary_tree(name: &str, b: &Blob, l: &Blob) -> Bvh {
     let tree = scenec::accel::build(l.triangles);
     assert!(
@@ -275,13 +279,117 @@ fn binary_tree(name: &str, b: &Blob, l: &Blob) -> Bvh {
         "{name}: the binary build gives another leaf order"
     );
     scenec::accel::check(&tree.nodes, b.triangles).unwrap_or_else(|e| panic!("{name}: {e}"));
-    assert!(
-        scenec::accel_wide::collapse4(&tree.nodes) == b.bvh4_nodes,
-        "{name}: the 4-wide section is not the collapse of the binary tree"
-    );
-    check4q(b.bvh4q_nodes, b.bvh4_nodes).unwrap_or_else(|e| panic!("{name}: {e}"));
+    if !b.bvh8q_nodes.is_empty() || b.bvh4_nodes.is_empty() {
+        assert!(
+            scenec::accel_wide::collapse8(&tree.nodes).as_deref() == Some(b.bvh8q_nodes),
+            "{name}: the 8-wide section is not the collapse of the binary tree"
+        );
+        check8q(b.bvh8q_nodes, &tree.nodes).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    if !b.bvh4_nodes.is_empty() {
+        assert!(
+            scenec::accel_wide::collapse4(&tree.nodes) == b.bvh4_nodes,
+            "{name}: the 4-wide section is not the collapse of the binary tree"
+        );
+        check4q(b.bvh4q_nodes, b.bvh4_nodes).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
     assert_eq!(tree.stats, bvh_stats(&tree.nodes));
     tree
+}
+
+/// The blob of `out` as compilers wrote it before 8-wide nodes: the 4-wide
+/// `f32` and quantised sections, collapsed from the binary tree (rebuilt
+/// from the linear compile `lin`), instead of `bvh8q-nodes`. The reference
+/// the 4-wide layouts, which the format and the kernel still take, are
+/// tested on.
+fn four_wide(out: &scenec::Output, lin: &scenec::Output) -> scenec::Output {
+    let blob = with_blob(out, |b| {
+        with_blob(lin, |l| {
+            let tree = binary_tree("four_wide", b, l);
+            let wide = scenec::accel_wide::collapse4(&tree.nodes);
+            let quant: Vec<Bvh4QNode> = wide
+                .iter()
+                .map(|n| Bvh4QNode::quantise(n).unwrap())
+                .collect();
+            rewrite(b, Intersector::Bvh, None, Some(&wide), Some(&quant))
+        })
+    });
+    scenec::Output {
+        blob,
+        ir_text: out.ir_text.clone(),
+        features: out.features,
+        content_hash: out.content_hash,
+        triangles: out.triangles,
+    }
+}
+
+/// The 8-wide section against the binary tree: walked from the root, each
+/// node's used slots are the binary nodes [`scenec::accel_wide::collapse8`]
+/// gathers (same leaf ranges), and every decoded box contains the exact
+/// binary box with at most a few quantisation steps of slack per side.
+fn check8q(q: &[Bvh8QNode], binary: &[BvhNode]) -> Result<(), String> {
+    // (8-wide node, binary node it was made from)
+    let mut work = vec![(0usize, 0usize)];
+    let mut seen = 0;
+    while let Some((i, b)) = work.pop() {
+        seen += 1;
+        let n = q.get(i).ok_or(format!("node {i} missing"))?;
+        // The binary subtrees under `b` the slots stand for, in order.
+        let mut slots = vec![b];
+        if binary[b].count == 0 {
+            slots = vec![b + 1, binary[b].index as usize];
+        }
+        while slots.len() < 8 {
+            let area = |k: usize| {
+                let x = &binary[k];
+                let d: [f32; 3] = std::array::from_fn(|a| (x.max[a] - x.min[a]).max(0.0));
+                d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+            };
+            let mut pick: Option<usize> = None;
+            for (p, &c) in slots.iter().enumerate() {
+                if binary[c].count == 0 && pick.is_none_or(|x| area(c) > area(slots[x])) {
+                    pick = Some(p);
+                }
+            }
+            let Some(p) = pick else { break };
+            let c = slots[p];
+            slots[p] = c + 1;
+            slots.push(binary[c].index as usize);
+        }
+        slots.sort_unstable();
+        for s in 0..8 {
+            if s >= slots.len() {
+                if !n.is_empty_slot(s) {
+                    return Err(format!("node {i} slot {s} should be empty"));
+                }
+                continue;
+            }
+            let c = &binary[slots[s]];
+            if n.is_empty_slot(s) || u32::from(n.count[s]) != c.count {
+                return Err(format!("node {i} slot {s} differs in its child"));
+            }
+            if c.count > 0 && n.child[s] != c.index {
+                return Err(format!("node {i} slot {s} has another leaf range"));
+            }
+            let (qlo, qhi) = n.slot_box(s);
+            for a in 0..3 {
+                let step = n.scale(a);
+                if !(qlo[a] <= c.min[a] && qhi[a] >= c.max[a]) {
+                    return Err(format!("node {i} slot {s} axis {a} misses its box"));
+                }
+                if c.min[a] - qlo[a] > 2.0 * step || qhi[a] - c.max[a] > 2.0 * step {
+                    return Err(format!("node {i} slot {s} axis {a} is loose"));
+                }
+            }
+            if c.count == 0 {
+                work.push((n.child[s] as usize, slots[s]));
+            }
+        }
+    }
+    if seen != q.len() {
+        return Err(format!("{seen} nodes reached of {}", q.len()));
+    }
+    Ok(())
 }
 
 /// The quantised section is the 4-wide one node for node: the same
@@ -381,7 +489,7 @@ fn info_line(label: &str, s: &BvhStats) -> String {
 }
 
 #[test]
-fn every_compiled_scene_has_a_valid_bvh4_in_leaf_order() {
+fn every_compiled_scene_has_a_valid_bvh8q_in_leaf_order() {
     let mut with_bvh = 0;
     for f in xml_files("scenes")
         .into_iter()
@@ -397,10 +505,29 @@ fn every_compiled_scene_has_a_valid_bvh4_in_leaf_order() {
             if b.manifest.intersector == Intersector::Linear || b.triangles.is_empty() {
                 assert!(b.bvh4_nodes.is_empty(), "{name}: unexpected BVH");
                 assert!(b.bvh4q_nodes.is_empty(), "{name}: unexpected BVH");
+                assert!(b.bvh8q_nodes.is_empty(), "{name}: unexpected BVH");
                 assert!(!out.ir_text.contains("\nbvh: "), "{name}");
                 assert!(!info.contains("\n  bvh4 "), "{name}: {info}");
                 return false;
             }
+            // Only the 8-wide section, and its line in kernel info.
+            assert!(
+                b.bvh4_nodes.is_empty() && b.bvh4q_nodes.is_empty(),
+                "{name}"
+            );
+            let line = info_line("bvh8q", &bvh8q_stats(b.bvh8q_nodes));
+            assert!(info.contains(&line), "{name}: no {line:?} in\n{info}");
+            true
+        });
+        if !has_bvh {
+            continue;
+        }
+        with_bvh += 1;
+        let lin = compile_as(&f, "linear");
+        // The 4-wide tree collapsed from the same binary tree, as a blob.
+        let out4 = four_wide(&out, &lin);
+        with_blob(&out4, |b| {
+            let info = kernel::info::summary(Path::new("scene.bin"), b);
             let wide = b.bvh4_nodes;
             let ntri = b.triangles.len() as u64;
             let leaves = check4(wide, b.triangles).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -449,24 +576,22 @@ fn every_compiled_scene_has_a_valid_bvh4_in_leaf_order() {
             // ... and with kernel info.
             let line = info_line("bvh4", &s);
             assert!(info.contains(&line), "{name}: no {line:?} in\n{info}");
-            true
         });
-        if !has_bvh {
-            continue;
-        }
-        with_bvh += 1;
-        // The section is exactly the collapse of the binary tree the IR
-        // line describes.
-        let lin = compile_as(&f, "linear");
+        // The 8-wide section is exactly the collapse of the binary tree the
+        // IR line describes (`binary_tree`), with the same leaves, at most
+        // as deep and as big as the 4-wide one.
         with_blob(&out, |b| {
             with_blob(&lin, |l| {
                 let tree = binary_tree(&name.to_string(), b, l);
                 let line = ir_line(&tree.stats);
                 assert!(out.ir_text.contains(&line), "{name}: no {line:?} in IR");
-                let s = bvh4_stats(b.bvh4_nodes);
+                let s = bvh8q_stats(b.bvh8q_nodes);
+                assert_eq!(s.bytes, 128 * b.bvh8q_nodes.len() as u64, "{name}");
+                assert_eq!(s.leaves, tree.stats.leaves, "{name}");
                 assert_eq!(s.max_leaf, tree.stats.max_leaf, "{name}");
-                let root_step = if tree.stats.leaves == 1 { 1.0 } else { 0.0 };
-                assert!(s.sah_cost <= tree.stats.sah_cost + root_step, "{name}");
+                let s4 = bvh4_stats(&scenec::accel_wide::collapse4(&tree.nodes));
+                assert!(s.max_depth <= s4.max_depth, "{name}");
+                assert!(s.nodes <= s4.nodes, "{name}");
             })
         });
     }
@@ -497,8 +622,8 @@ fn leaf_order_moves_records_without_changing_them() {
         let bvh = compile_as(Path::new(path), "bvh");
         with_blob(&lin, |l| {
             with_blob(&bvh, |b| {
-                assert!(l.bvh_nodes.is_empty() && l.bvh4_nodes.is_empty());
-                assert!(b.bvh_nodes.is_empty() && !b.bvh4_nodes.is_empty());
+                assert!(l.bvh_nodes.is_empty() && l.bvh8q_nodes.is_empty());
+                assert!(b.bvh_nodes.is_empty() && !b.bvh8q_nodes.is_empty());
                 // Material, light and texture numbering do not depend on
                 // the tree.
                 assert_eq!(l.manifest.materials, b.manifest.materials, "{path}");
@@ -631,9 +756,9 @@ fn rewrite(
 /// with the linear blob of the same scene, whose triangles are in bake
 /// order (the same distance and barycentrics, on a triangle with the same
 /// vertices); returns every disagreement. The traversals: `Accel::new` on
-/// the blob (4-wide), `Bvh4Intersector` with each child test this CPU
-/// has, and `Accel::new` on the blob written again with the binary tree
-/// the 4-wide one was collapsed from.
+/// the blob (8-wide), the 8-wide one and the 4-wide ones (collapsed from
+/// the same binary tree) with each child test this CPU has, and
+/// `Accel::new` on the blob written again with the binary tree.
 fn compare(name: &str, bvh: &scenec::Output, lin: &scenec::Output, n: usize) -> Vec<String> {
     with_blob(bvh, |b| {
         with_blob(lin, |l| {
@@ -642,17 +767,25 @@ fn compare(name: &str, bvh: &scenec::Output, lin: &scenec::Output, n: usize) -> 
             let binary = rewrite(b, Intersector::Bvh, Some(&tree.nodes), None, None);
             let binary = AlignedBuf::new(&binary);
             let binary = Blob::parse(binary.as_bytes()).expect("a binary BVH blob parses");
+            let wide = scenec::accel_wide::collapse4(&tree.nodes);
+            let quant: Vec<Bvh4QNode> = wide
+                .iter()
+                .map(|n| Bvh4QNode::quantise(n).unwrap())
+                .collect();
             let mut traversals = vec![("accel".to_string(), Accel::new(b))];
-            assert_eq!(traversals[0].1.name(), "bvh4q", "{name}");
+            assert_eq!(traversals[0].1.name(), "bvh8q", "{name}");
             for simd in [Simd::Scalar, Simd::Sse41, Simd::Avx2] {
-                if let Some(i) = Bvh4Intersector::with_simd(tri, b.bvh4_nodes, simd) {
+                if let Some(i) = Bvh8QIntersector::with_simd(tri, b.bvh8q_nodes, simd) {
+                    traversals.push((format!("bvh8q {}", simd.name()), Accel::Bvh8Q(i)));
+                }
+                if let Some(i) = Bvh4Intersector::with_simd(tri, &wide, simd) {
                     traversals.push((format!("bvh4 {}", simd.name()), Accel::Bvh4(i)));
                 }
-                if let Some(i) = Bvh4QIntersector::with_simd(tri, b.bvh4q_nodes, simd) {
+                if let Some(i) = Bvh4QIntersector::with_simd(tri, &quant, simd) {
                     traversals.push((format!("bvh4q {}", simd.name()), Accel::Bvh4Q(i)));
                 }
             }
-            assert!(traversals.len() >= 3, "{name}: not even the scalar test");
+            assert!(traversals.len() >= 4, "{name}: not even the scalar test");
             let accel = Accel::new(&binary);
             assert_eq!(accel.name(), "bvh", "{name}");
             traversals.push(("binary".to_string(), accel));
@@ -736,7 +869,7 @@ fn bvh_and_linear_agree_on_soups_at_every_scale() {
         let seed = scale as u64 ^ 77;
         let bvh = compile_soup(&mut Rng(seed), 3000, scale, offset, "bvh");
         let lin = compile_soup(&mut Rng(seed), 3000, scale, offset, "linear");
-        with_blob(&bvh, |b| {
+        with_blob(&four_wide(&bvh, &lin), |b| {
             assert!(b.bvh_nodes.is_empty());
             check4(b.bvh4_nodes, b.triangles).unwrap();
         });
@@ -839,6 +972,7 @@ fn slots(nodes: &[Bvh4Node], leaf: bool) -> Vec<(usize, usize)> {
 #[test]
 fn crafted_bvh4s_are_rejected() {
     let out = compile_soup(&mut Rng(9), 500, 10.0, 0.0, "bvh");
+    let out = four_wide(&out, &compile_soup(&mut Rng(9), 500, 10.0, 0.0, "linear"));
     let bytes = &out.blob;
     with_blob(&out, |b| {
         assert!(b.bvh_nodes.is_empty());
@@ -1007,7 +1141,7 @@ fn crafted_bvh4s_are_rejected() {
     with_blob(&empty, |b| {
         assert_eq!(b.manifest.intersector, Intersector::Bvh);
         assert!(b.bvh_nodes.is_empty() && b.bvh4_nodes.is_empty());
-        assert!(b.bvh4q_nodes.is_empty());
+        assert!(b.bvh4q_nodes.is_empty() && b.bvh8q_nodes.is_empty());
         assert_eq!(Accel::new(b).name(), "linear");
     });
 }
@@ -1017,6 +1151,7 @@ fn crafted_bvh4s_are_rejected() {
 #[test]
 fn crafted_bvh4qs_are_rejected() {
     let out = compile_soup(&mut Rng(9), 500, 10.0, 0.0, "bvh");
+    let out = four_wide(&out, &compile_soup(&mut Rng(9), 500, 10.0, 0.0, "linear"));
     let bytes = splice(&out.blob, SectionKind::Bvh4Nodes, None);
     assert_eq!(parse(&bytes), Ok(()));
     assert_eq!(accel_name(&bytes), "bvh4q");
@@ -1134,6 +1269,7 @@ fn crafted_bvh4qs_are_rejected() {
 #[test]
 fn crafted_binary_bvhs_are_rejected() {
     let out = compile_soup(&mut Rng(9), 500, 10.0, 0.0, "bvh");
+    let out = four_wide(&out, &compile_soup(&mut Rng(9), 500, 10.0, 0.0, "linear"));
     let lin = compile_soup(&mut Rng(9), 500, 10.0, 0.0, "linear");
     with_blob(&out, |b| {
         with_blob(&lin, |l| {
@@ -1235,6 +1371,7 @@ fn kernel_info_prints_the_bvh4() {
     let (d, out) = compile(path);
     let out = out.unwrap_or_else(|| panic!("{d}"));
     let lin = compile_as(path, "linear");
+    let out = four_wide(&out, &lin);
     with_blob(&out, |b| {
         let s = kernel::info::summary(Path::new("cornell.bin"), b);
         let st = bvh4_stats(b.bvh4_nodes);
@@ -1276,5 +1413,146 @@ fn kernel_info_prints_the_bvh4() {
             ));
             assert!(s.contains(&(binary_line.clone() + &wide_line[1..])), "{s}");
         });
+    });
+}
+
+/// The compiler's 8-wide section, crafted: every child index, leaf range,
+/// scale, origin, slot mask, empty-slot marker and reserved word is checked.
+#[test]
+fn crafted_bvh8qs_are_rejected() {
+    let out = compile_soup(&mut Rng(9), 500, 10.0, 0.0, "bvh");
+    let bytes = out.blob.clone();
+    assert_eq!(accel_name(&bytes), "bvh8q");
+    with_blob(&out, |b| {
+        let good = b.bvh8q_nodes.to_vec();
+        let e = entry(b, SectionKind::Bvh8QNodes);
+        let entry_bytes = bytes[e.offset as usize..(e.offset + e.len) as usize].to_vec();
+        let ntri = b.triangles.len() as u32;
+        // The little-endian layout of the section's records.
+        let q_bytes = |nodes: &[Bvh8QNode]| {
+            let mut data = Vec::with_capacity(128 * nodes.len());
+            for n in nodes {
+                data.extend(n.origin.iter().flat_map(|x| x.to_le_bytes()));
+                data.extend(n.exp.iter().map(|&e| e as u8));
+                data.push(n.used);
+                data.extend(n.q);
+                data.extend(n.child.iter().flat_map(|x| x.to_le_bytes()));
+                data.extend(n.count.iter().flat_map(|x| x.to_le_bytes()));
+                data.extend(n._reserved.iter().flat_map(|x| x.to_le_bytes()));
+            }
+            data
+        };
+        assert!(q_bytes(&good) == entry_bytes);
+        assert!(splice(&bytes, SectionKind::Bvh8QNodes, Some(&entry_bytes)) == bytes);
+        let invalid = |nodes: &[Bvh8QNode], want: &str| {
+            let spliced = splice(&bytes, SectionKind::Bvh8QNodes, Some(&q_bytes(nodes)));
+            match parse(&spliced) {
+                Err(BlobError::Invalid(why)) => {
+                    assert!(
+                        why.contains(want) && why.contains("BVH8Q"),
+                        "{want:?}: {why}"
+                    )
+                }
+                other => panic!("expected an error with {want:?}, got {other:?}"),
+            }
+        };
+        let slots = |leaf: bool| -> Vec<(usize, usize)> {
+            (0..good.len())
+                .flat_map(|i| (0..8).map(move |s| (i, s)))
+                .filter(|&(i, s)| !good[i].is_empty_slot(s) && (good[i].count[s] > 0) == leaf)
+                .collect()
+        };
+        let (leaves, inner) = (slots(true), slots(false));
+        assert!(
+            leaves.len() > 20 && inner.len() > 2,
+            "{} {}",
+            leaves.len(),
+            inner.len()
+        );
+        let edit = |f: &dyn Fn(&mut Vec<Bvh8QNode>)| {
+            let mut n = good.clone();
+            f(&mut n);
+            n
+        };
+        // A leaf in the last used slot of its node, so that clearing its
+        // mask bit keeps the used slots first.
+        let (li, ls) = *leaves
+            .iter()
+            .find(|&&(i, s)| s == 7 || good[i].is_empty_slot(s + 1))
+            .unwrap();
+        let (ii, is) = *inner.last().unwrap();
+        let (i0, s0) = inner[0];
+        let (i1, s1) = inner[1];
+        let other = *leaves
+            .iter()
+            .find(|&&(i, s)| good[i].child[s] != 0)
+            .unwrap();
+        invalid(
+            &edit(&|n| n[other.0].child[other.1] = 0),
+            "already in a leaf",
+        );
+        invalid(&edit(&|n| n[li].count[ls] = u16::MAX), "past the end");
+        invalid(&edit(&|n| n[li].child[ls] = ntri), "past the end");
+        invalid(&edit(&|n| n[li].child[ls] = u32::MAX), "past the end");
+        for child in [0, ii as u32, good.len() as u32] {
+            invalid(&edit(&|n| n[ii].child[is] = child), "invalid child");
+        }
+        invalid(
+            &edit(&|n| n[i1].child[s1] = n[i0].child[s0]),
+            "invalid child",
+        );
+        // A cleared mask bit with the slot's child left in place.
+        invalid(&edit(&|n| n[li].used &= !(1 << ls)), "not empty");
+        // An empty marker in a used slot: an interior child 0 (before its
+        // parent) or, with a count, a range past the end.
+        invalid(
+            &edit(&|n| (n[li].child[ls], n[li].count[ls]) = (BVH4_EMPTY, 0)),
+            "invalid child",
+        );
+        // A slot emptied properly loses its triangles.
+        invalid(
+            &edit(&|n| {
+                (n[li].child[ls], n[li].count[ls]) = (BVH4_EMPTY, 0);
+                n[li].used &= !(1 << ls);
+                for a in 0..3 {
+                    (n[li].q[8 * a + ls], n[li].q[24 + 8 * a + ls]) = (255, 0);
+                }
+            }),
+            "in no BVH8Q leaf",
+        );
+        // Used slots not first; no used slot at all.
+        invalid(&edit(&|n| n[0].used = 0b10), "slot mask");
+        invalid(&edit(&|n| n[0].used = 0), "slot mask");
+        let full = good.iter().position(|n| n.used != 0xff);
+        if let Some(k) = full {
+            // Its empty slots then count as used, with inverted boxes.
+            invalid(&edit(&|n| n[k].used = 0xff), "inverted box");
+        }
+        // An empty slot with a box or a count.
+        if let Some(k) = full {
+            let s = good[k].used.count_ones() as usize;
+            invalid(&edit(&|n| n[k].q[24 + s] = 1), "not empty");
+            invalid(&edit(&|n| n[k].count[s] = 1), "not empty");
+        }
+        invalid(&edit(&|n| n[0]._reserved[3] = 1), "reserved");
+        invalid(&edit(&|n| n[li].exp[1] = 120), "scale");
+        invalid(&edit(&|n| n[li].exp[1] = -127), "scale");
+        invalid(&edit(&|n| n[li].origin[2] = f32::NAN), "origin");
+        invalid(&edit(&|n| n[li].origin[0] = f32::INFINITY), "origin");
+        invalid(
+            &edit(&|n| {
+                n[li].q[ls] = 200;
+                n[li].q[24 + ls] = 100;
+            }),
+            "inverted box",
+        );
+        invalid(
+            &edit(&|n| {
+                n[li].origin[0] = f32::MAX;
+                n[li].exp[0] = 119;
+            }),
+            "non-finite",
+        );
+        invalid(&edit(&|n| n.push(good[good.len() - 1])), "has no parent");
     });
 }
