@@ -352,12 +352,15 @@ fn pow2(e: i8) -> f32 {
     f32::from_bits(((e as i32 + 127) as u32) << 23)
 }
 
+/// An axis' origin, exponent and `(q_min, q_max)` per box.
+type QuantisedAxis = (f32, i8, Vec<(u8, u8)>);
+
 /// One axis of a quantised node: the origin (the smallest min plane), the
 /// smallest exponent whose 255 steps reach the largest max plane, and for
 /// each `(min, max)` the largest `q` decoding to `<= min` and the smallest
 /// decoding to `>= max` (decoding, `origin + q * 2^e`, is monotonic in `q`).
 /// `None` when a plane is not finite or a box is inverted.
-fn quantise_axis(boxes: &[(f32, f32)]) -> Option<(f32, i8, Vec<(u8, u8)>)> {
+fn quantise_axis(boxes: &[(f32, f32)]) -> Option<QuantisedAxis> {
     let lo = boxes.iter().map(|b| b.0).fold(f32::INFINITY, f32::min);
     let hi = boxes.iter().map(|b| b.1).fold(f32::NEG_INFINITY, f32::max);
     if !lo.is_finite() || !hi.is_finite() || lo > hi {
@@ -368,7 +371,8 @@ fn quantise_axis(boxes: &[(f32, f32)]) -> Option<(f32, i8, Vec<(u8, u8)>)> {
     let s = pow2(e);
     let mut out = Vec::with_capacity(boxes.len());
     for &(bmin, bmax) in boxes {
-        if !(bmin <= bmax) {
+        // Inverted (or NaN, which `lo`/`hi` let through) boxes.
+        if bmin.partial_cmp(&bmax).is_none_or(|o| o.is_gt()) {
             return None;
         }
         let mut qmin = ((bmin - lo) / s).floor().clamp(0.0, 255.0) as u8;
