@@ -73,6 +73,7 @@ pub struct Blob<'a> {
     pub bvh_nodes: &'a [BvhNode],
     pub bvh4_nodes: &'a [Bvh4Node],
     pub bvh4q_nodes: &'a [Bvh4QNode],
+    pub bvh8q_nodes: &'a [Bvh8QNode],
     pub emitter_tris: &'a [EmitterTri],
     pub texels: &'a [Texel],
     /// The section table as found (for `kernel info`).
@@ -145,7 +146,7 @@ impl<'a> Blob<'a> {
             return Err(BlobError::Checksum("header"));
         }
         let mut sections = Vec::with_capacity(header.section_count as usize);
-        let mut found: [Option<&'a [u8]>; 10] = [None; 10];
+        let mut found: [Option<&'a [u8]>; 11] = [None; 11];
         for chunk in bytes[header_len..table_end].chunks_exact(entry_len) {
             let e: SectionEntry = bytemuck::pod_read_unaligned(chunk);
             let kind = SectionKind::from_u32(e.kind).ok_or(BlobError::UnknownSection(e.kind))?;
@@ -225,6 +226,7 @@ impl<'a> Blob<'a> {
             bvh_nodes: optional_in(&found, SectionKind::BvhNodes)?,
             bvh4_nodes: optional_in(&found, SectionKind::Bvh4Nodes)?,
             bvh4q_nodes: optional_in(&found, SectionKind::Bvh4QNodes)?,
+            bvh8q_nodes: optional_in(&found, SectionKind::Bvh8QNodes)?,
             emitter_tris: optional_in(&found, SectionKind::EmitterTris)?,
             texels: optional_in(&found, SectionKind::Texels)?,
             manifest,
@@ -283,6 +285,7 @@ impl<'a> Blob<'a> {
         self.validate_bvh()?;
         self.validate_bvh4()?;
         self.validate_bvh4q()?;
+        self.validate_bvh8q()?;
         Ok(())
     }
 
@@ -320,7 +323,8 @@ impl<'a> Blob<'a> {
         if self.manifest.intersector == Intersector::Linear
             && !(self.bvh_nodes.is_empty()
                 && self.bvh4_nodes.is_empty()
-                && self.bvh4q_nodes.is_empty())
+                && self.bvh4q_nodes.is_empty()
+                && self.bvh8q_nodes.is_empty())
         {
             return Err(invalid(
                 "a BVH section in a blob whose intersector is `linear`",
@@ -484,6 +488,7 @@ impl<'a> Blob<'a> {
                 && ntri > 0
                 && self.bvh4_nodes.is_empty()
                 && self.bvh4q_nodes.is_empty()
+                && self.bvh8q_nodes.is_empty()
             {
                 return Err(invalid(
                     "the intersector is `bvh` but the blob has no BVH: recompile with scenec",
@@ -628,6 +633,63 @@ impl Blob<'_> {
     }
 }
 
+impl Blob<'_> {
+    /// As [`Blob::validate_bvh4q`] for the 8-wide quantised nodes: a tree
+    /// rooted at node 0 whose interior children come strictly after their
+    /// parent, each node referenced once; exponents in [`BVH4Q_EXP`], a
+    /// finite origin, `used` bits that agree with the empty-slot marker,
+    /// used slots first, zero reserved bytes, finite non-inverted decoded
+    /// boxes, and leaves covering every triangle exactly once.
+    fn validate_bvh8q(&self) -> Result<(), BlobError> {
+        let nodes = self.bvh8q_nodes;
+        if nodes.is_empty() {
+            return Ok(());
+        }
+        let ntri = self.triangles.len();
+        let bad = |i: usize, s: usize, why: &str| invalid(format!("BVH8Q node {i} slot {s} {why}"));
+        let mut covered = vec![0u64; ntri.div_ceil(64)];
+        let mut referenced = vec![false; nodes.len()];
+        for (i, node) in nodes.iter().enumerate() {
+            if i > 0 && !referenced[i] {
+                return Err(invalid(format!("BVH8Q node {i} has no parent")));
+            }
+            if node.used == 0
+                || node.used & node.used.wrapping_add(1) != 0
+                || node._reserved != [0; 4]
+                || !node.origin.iter().all(|x| x.is_finite())
+                || !node.exp.iter().all(|e| BVH4Q_EXP.contains(e))
+            {
+                return Err(invalid(format!(
+                    "BVH8Q node {i} has an invalid origin, scale, slot mask or reserved field"
+                )));
+            }
+            for s in 0..8 {
+                if node.is_empty_slot(s) {
+                    let inert = node.child[s] == BVH4_EMPTY
+                        && node.count[s] == 0
+                        && (0..3).all(|a| node.q[8 * a + s] == 255 && node.q[24 + 8 * a + s] == 0);
+                    if !inert {
+                        return Err(bad(i, s, "is unused but not empty"));
+                    }
+                    continue;
+                }
+                let slot = Slot {
+                    node: i,
+                    slot: s,
+                    bounds: node.slot_box(s),
+                    child: node.child[s],
+                    count: u32::from(node.count[s]),
+                };
+                slot.check(nodes.len(), ntri, &mut referenced, &mut covered, &bad)?;
+            }
+        }
+        if let Some(t) = (0..ntri).find(|&t| covered[t / 64] & (1 << (t % 64)) == 0) {
+            return Err(invalid(format!("triangle {t} is in no BVH8Q leaf")));
+        }
+        Ok(())
+    }
+}
+
 /// Summary figures of a binary BVH in the blob layout (for `kernel info`
 /// and `scenec --emit ir`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -742,50 +804,69 @@ pub fn bvh_stats(nodes: &[BvhNode]) -> BvhStats {
 /// the binary tree's; the SAH cost counts one traversal step per 4-wide node
 /// visited. Never panics; the depth walk is bounded by the node count.
 pub fn bvh4_stats(nodes: &[Bvh4Node]) -> BvhStats {
+    wide_stats(nodes.len(), std::mem::size_of_val(nodes), 4, |i, k| {
+        let n = &nodes[i];
+        (!n.is_empty_slot(k)).then(|| (n.slot_box(k), n.child[k], n.count[k]))
+    })
+}
+
+/// [`bvh4_stats`] of an 8-wide quantised BVH, on the decoded boxes.
+pub fn bvh8q_stats(nodes: &[Bvh8QNode]) -> BvhStats {
+    wide_stats(nodes.len(), std::mem::size_of_val(nodes), 8, |i, k| {
+        let n = &nodes[i];
+        (!n.is_empty_slot(k)).then(|| (n.slot_box(k), n.child[k], u32::from(n.count[k])))
+    })
+}
+
+/// The stats of a wide BVH of `len` nodes of `width` slots, slot `k` of
+/// node `i` given by `slot(i, k)` (`None` when empty) as its box, child and
+/// count.
+fn wide_stats(
+    len: usize,
+    bytes: usize,
+    width: usize,
+    slot: impl Fn(usize, usize) -> Option<(([f32; 3], [f32; 3]), u32, u32)>,
+) -> BvhStats {
     let area = |(lo, hi): ([f32; 3], [f32; 3])| half_area(lo, hi);
     let mut s = BvhStats {
-        nodes: nodes.len() as u64,
-        bytes: std::mem::size_of_val(nodes) as u64,
+        nodes: len as u64,
+        bytes: bytes as u64,
         ..BvhStats::default()
     };
-    let Some(root) = nodes.first() else {
+    if len == 0 {
         return s;
-    };
-    let root_box = (0..4)
-        .filter(|&i| !root.is_empty_slot(i))
-        .map(|i| root.slot_box(i))
-        .fold(
-            ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
-            |(lo, hi), (l, h)| {
-                (
-                    std::array::from_fn(|a| lo[a].min(l[a])),
-                    std::array::from_fn(|a| hi[a].max(h[a])),
-                )
-            },
-        );
+    }
+    let root_box = (0..width).filter_map(|k| slot(0, k)).map(|x| x.0).fold(
+        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+        |(lo, hi), (l, h)| {
+            (
+                std::array::from_fn(|a| lo[a].min(l[a])),
+                std::array::from_fn(|a| hi[a].max(h[a])),
+            )
+        },
+    );
     let root_area = area(root_box);
     s.sah_cost = 1.0;
     // (node, depth) still to visit; children come after their parent.
     let mut stack = vec![(0usize, 0u32)];
     while let Some((i, depth)) = stack.pop() {
-        let Some(n) = nodes.get(i) else { continue };
-        for k in 0..4 {
-            if n.is_empty_slot(k) {
-                continue;
-            }
+        if i >= len {
+            continue;
+        }
+        for (bounds, child, count) in (0..width).filter_map(|k| slot(i, k)) {
             let w = if root_area > 0.0 {
-                area(n.slot_box(k)) / root_area
+                area(bounds) / root_area
             } else {
                 1.0
             };
-            if n.count[k] > 0 {
-                s.sah_cost += w * n.count[k] as f64;
+            if count > 0 {
+                s.sah_cost += w * count as f64;
                 s.leaves += 1;
-                s.max_leaf = s.max_leaf.max(n.count[k]);
+                s.max_leaf = s.max_leaf.max(count);
                 s.max_depth = s.max_depth.max(depth + 1);
-            } else if (n.child[k] as usize) > i && stack.len() < nodes.len() {
+            } else if (child as usize) > i && stack.len() < len {
                 s.sah_cost += w;
-                stack.push((n.child[k] as usize, depth + 1));
+                stack.push((child as usize, depth + 1));
             }
         }
     }
