@@ -37,6 +37,7 @@ log="$work/times.jsonl"
 now() { date +%s.%N; }
 
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) cores; load: $(cut -d' ' -f1-3 /proc/loadavg)"
+awk '$1 > 0.5 {print "warning: load " $1 " before the run: the timings will be off" > "/dev/stderr"}' /proc/loadavg
 
 # Dr.Jit's LLVM backend needs a shared libLLVM: Debian's libllvm19.
 if ! dpkg -s libllvm19 > /dev/null 2>&1; then
@@ -58,8 +59,11 @@ py="$venv/bin/python"
 
 cargo build --release -q -p scenec --bin scenec
 cargo build --release -q -p kernel --bin kernel
-scenec=./target/release/scenec
-kernel=./target/release/kernel
+# Copies, so that a rebuild in this tree during the run changes nothing here.
+cp ./target/release/scenec ./target/release/kernel "$work/"
+scenec=$work/scenec
+kernel=$work/kernel
+echo "kiln: $(git rev-parse --short HEAD)$(git diff --quiet HEAD -- . 2> /dev/null || echo ' (work tree modified)')"
 
 scene=scenes/cornell-box.xml
 blob="$work/cornell.bin"

@@ -437,7 +437,7 @@ def compare(manifest_path):
         P(f"variance of {v0} scaled by spp / reference spp. Noise alone: mean z^2 ~ 1, |z| > 4 in ~0 blocks.")
         P("Whole image: the same for the image means (z of the mean).")
         P()
-        P("| test | rel. diff. of means R | G | B | z of the mean R | G | B | mean z^2 of blocks | blocks |z| > 3 | > 4 |")
+        P("| test | rel. diff. of means R | G | B | z of the mean (pixels independent) R | G | B | mean z^2 of blocks | blocks |z| > 3 | > 4 |")
         P("|---|---|---|---|---|---|---|---|---|---|")
         for label, rel, zm, z in rows:
             P(f"| {label} | {rel[0]:+.3%} | {rel[1]:+.3%} | {rel[2]:+.3%} | {zm[0]:+.2f} | {zm[1]:+.2f} | {zm[2]:+.2f} | "
@@ -492,7 +492,7 @@ def timings(m, P):
     for t in (2, 1):
         if kiln[t]:
             note = f"kernel's own line: {med(own[t]):.2f} s" if own[t] else ""
-            rows.append(("kiln `kernel`", t, None, med(kiln[t]), len(kiln[t]), note))
+            rows.append(("kiln `kernel`", t, None, med(kiln[t]), min(kiln[t]), len(kiln[t]), note))
     for v in m["mitsuba_variants"]:
         for pinned in (False, True):
             rs = [r for r in recs if r["who"] == "mitsuba" and r["variant"] == v and bool(r.get("pinned")) == pinned]
@@ -503,19 +503,21 @@ def timings(m, P):
             note = (f"process start: import {rs[0]['import_s']:.2f} s, load_dict {rs[0]['load_s']:.2f} s"
                     if not pinned else "")
             rows.append((f"Mitsuba {rs[0]['version']} `{v}`", rs[0]["threads"],
-                         None if pinned else first[0], med(warm), len(warm), note))
+                         None if pinned else first[0], med(warm), min(warm), len(warm), note))
     ref = [r for r in recs if r["who"] == "reference"]
     P(f"### Wall time of one render, {m['width']}x{m['height']}, {m['spp']} spp (medians)")
     P()
-    P("| renderer | threads | cold s (first render, empty JIT cache) | warm s | runs | warm / kiln same threads | note |")
-    P("|---|---|---|---|---|---|---|")
-    for name, t, cold, warm, n, note in rows:
+    P("| renderer | threads | cold s (first render, empty JIT cache) | warm s | best s | runs | warm / kiln same threads | best / best | note |")
+    P("|---|---|---|---|---|---|---|---|---|")
+    for name, t, cold, warm, best, n, note in rows:
         k = med(kiln[t]) if kiln.get(t) else None
         ratio = f"{warm / k:.2f}" if k and not name.startswith("kiln") else ("1" if k else "n/a")
+        kb = min(kiln[t]) if kiln.get(t) else None
+        bratio = f"{best / kb:.2f}" if kb and not name.startswith("kiln") else ("1" if kb else "n/a")
         cold_s = f"{cold:.3f}" if cold is not None else "-"
         if cold is not None and k and not name.startswith("kiln"):
             cold_s += f" ({cold / k:.2f}x kiln)"
-        P(f"| {name} | {t} | {cold_s} | {warm:.3f} | {n} | {ratio} | {note} |")
+        P(f"| {name} | {t} | {cold_s} | {warm:.3f} | {best:.3f} | {n} | {ratio} | {bratio} | {note} |")
     if kiln[1] and kiln[2]:
         P()
         P(f"kiln 2-thread speed-up: {med(kiln[1]) / med(kiln[2]):.2f}x")

@@ -26,6 +26,7 @@ use crate::sampling::{
 };
 use crate::shading::frame::normalize_or;
 use crate::shading::{Bsdf, LobeSet, SurfacePoint};
+use crate::variant::{General, Variant};
 use formats::{Blob, Light};
 use glam::Vec3;
 use std::f32::consts::PI;
@@ -313,6 +314,21 @@ pub fn direct<I: Intersector>(
     rng: &mut Rng,
     stats: &mut DirectStats,
 ) -> Vec3 {
+    direct_v::<General, I>(blob, accel, sp, bsdf, mis, rng, stats)
+}
+
+/// [`direct`] with the BSDF evaluated as variant `V` evaluates it; the
+/// MIS weights exist only where `V` has area lights.
+#[inline]
+pub fn direct_v<V: Variant, I: Intersector>(
+    blob: &Blob,
+    accel: &I,
+    sp: &SurfacePoint,
+    bsdf: &Bsdf,
+    mis: Option<LobeSet>,
+    rng: &mut Rng,
+    stats: &mut DirectStats,
+) -> Vec3 {
     let mut sum = Vec3::ZERO;
     if bsdf.is_black() {
         return sum;
@@ -325,11 +341,15 @@ pub fn direct<I: Intersector>(
         if s.wi.dot(sp.ng) <= 0.0 {
             continue;
         }
-        let mut f = bsdf.eval_cos(sp.wo, s.wi);
-        if let (Some(set), Some(light_pdf)) = (mis, s.mis_pdf) {
-            let f_set = bsdf.eval_cos_in(set, sp.wo, s.wi);
+        let mut f = bsdf.eval_cos_v::<V>(LobeSet::All, sp.wo, s.wi);
+        if let (true, Some(set), Some(light_pdf)) = (V::AREA_LIGHT, mis, s.mis_pdf) {
+            let f_set = if set == LobeSet::All {
+                f
+            } else {
+                bsdf.eval_cos_v::<V>(set, sp.wo, s.wi)
+            };
             if f_set != Vec3::ZERO {
-                let w = power_heuristic(light_pdf, bsdf.pdf(set, sp.wo, s.wi));
+                let w = power_heuristic(light_pdf, bsdf.pdf_v::<V>(set, sp.wo, s.wi));
                 f -= f_set * (1.0 - w);
             }
         }

@@ -228,6 +228,7 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
         threads: cli.threads.map(|n| n as usize),
         spp: cli.spp,
         progress: !cli.quiet && std::io::stderr().is_terminal(),
+        variant: None,
     };
     let out = match kernel::render::render(&blob, &opts) {
         Ok(o) => o,

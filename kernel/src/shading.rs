@@ -27,6 +27,7 @@ use formats::{
 use frame::{coordinate_system, face_forward, normalize_or, Frame};
 use glam::{DVec3, Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
+use crate::variant::{General, Variant};
 use texture::Texture;
 
 /// A ray's hit, ready for shading.
@@ -55,8 +56,17 @@ pub struct SurfacePoint {
 }
 
 impl SurfacePoint {
-    /// The shading data of `hit` on the blob's triangle.
+    /// The shading data of `hit` on the blob's triangle, everything computed.
     pub fn new(blob: &Blob, ray: &Ray, hit: &Hit) -> SurfacePoint {
+        Self::new_in::<General>(blob, ray, hit)
+    }
+
+    /// [`SurfacePoint::new`] computing only what variant `V` uses: texture
+    /// coordinates and the uv frame only with textures or maps, shading
+    /// normals only where `V` has them (`uv` is zero and the frame's
+    /// derivatives are zero otherwise).
+    #[inline]
+    pub fn new_in<V: Variant>(blob: &Blob, ray: &Ray, hit: &Hit) -> SurfacePoint {
         let i = hit.tri as usize;
         let v = blob.triangles[i].v.map(Vec3::from_array);
         let (p, p_err) = hit_point(hit.b, v[0], v[1], v[2]);
@@ -77,19 +87,28 @@ impl SurfacePoint {
         let lerp3 = |a: [[f32; 3]; 3]| {
             b[0] * Vec3::from(a[0]) + b[1] * Vec3::from(a[1]) + b[2] * Vec3::from(a[2])
         };
-        let ns_front = if sh.flags & SHADING_HAS_NORMALS != 0 {
+        let ns_front = if V::SHADING_NORMALS && sh.flags & SHADING_HAS_NORMALS != 0 {
             face_forward(normalize_or(lerp3(sh.n), ng_front), ng_front)
         } else {
             ng_front
         };
-        // pbrt's default uvs (0,0), (1,0), (1,1) when the face has none.
-        let uvs = if sh.flags & SHADING_HAS_UVS != 0 {
-            sh.uv.map(Vec2::from_array)
+        let (uv, dpdu, dpdv) = if V::UVS {
+            // pbrt's default uvs (0,0), (1,0), (1,1) when the face has none.
+            let uvs = if sh.flags & SHADING_HAS_UVS != 0 {
+                sh.uv.map(Vec2::from_array)
+            } else {
+                [Vec2::ZERO, Vec2::X, Vec2::ONE]
+            };
+            let uv = b[0] * uvs[0] + b[1] * uvs[1] + b[2] * uvs[2];
+            if V::MAPS {
+                let (dpdu, dpdv) = uv_derivatives(dv, uvs, ng_front);
+                (uv, dpdu, dpdv)
+            } else {
+                (uv, Vec3::ZERO, Vec3::ZERO)
+            }
         } else {
-            [Vec2::ZERO, Vec2::X, Vec2::ONE]
+            (Vec2::ZERO, Vec3::ZERO, Vec3::ZERO)
         };
-        let uv = b[0] * uvs[0] + b[1] * uvs[1] + b[2] * uvs[2];
-        let (dpdu, dpdv) = uv_derivatives(dv, uvs, ng_front);
         let info = blob.tri_info[i];
         SurfacePoint {
             p,
@@ -191,6 +210,67 @@ impl Bsdf {
     /// Whether it reflects nothing (empty material or null material).
     pub fn is_black(&self) -> bool {
         self.lobes.is_empty()
+    }
+
+    /// [`Bsdf::eval_cos_in`] for variant `V`: a variant without phong lobes
+    /// or sums has one diffuse lobe at most, evaluated directly.
+    #[inline]
+    pub fn eval_cos_v<V: Variant>(&self, set: LobeSet, wo: Vec3, wi: Vec3) -> Vec3 {
+        if V::SINGLE_DIFFUSE {
+            return match (set, self.lobes.first()) {
+                (LobeSet::All, Some(l)) => l.albedo * (FRAC_1_PI * l.n.dot(wi).max(0.0)),
+                _ => Vec3::ZERO,
+            };
+        }
+        self.eval_cos_in(set, wo, wi)
+    }
+
+    /// [`Bsdf::pdf`] for variant `V` (see [`Bsdf::eval_cos_v`]).
+    #[inline]
+    pub fn pdf_v<V: Variant>(&self, set: LobeSet, wo: Vec3, wi: Vec3) -> f32 {
+        if V::SINGLE_DIFFUSE {
+            return match (set, self.lobes.first()) {
+                (LobeSet::All, Some(l)) => cosine_hemisphere_pdf(l.n.dot(wi)),
+                _ => 0.0,
+            };
+        }
+        self.pdf(set, wo, wi)
+    }
+
+    /// [`Bsdf::sample`] for variant `V`: one diffuse lobe is sampled by
+    /// its cosine, with weight `albedo` (f cos / pdf cancels exactly).
+    #[inline]
+    pub fn sample_v<V: Variant>(
+        &self,
+        set: LobeSet,
+        wo: Vec3,
+        ng: Vec3,
+        u_lobe: f32,
+        u: [f32; 2],
+    ) -> Option<BsdfSample> {
+        if V::SINGLE_DIFFUSE {
+            let l = self.lobes.first().filter(|_| set == LobeSet::All)?;
+            let wi = to_world(l.n, sample_cosine_hemisphere(u));
+            let pdf = cosine_hemisphere_pdf(l.n.dot(wi));
+            if wi.dot(ng) <= 0.0 || pdf <= 0.0 || !wi.is_finite() {
+                return None;
+            }
+            return Some(BsdfSample {
+                wi,
+                weight: l.albedo,
+                pdf,
+            });
+        }
+        self.sample(set, wo, ng, u_lobe, u)
+    }
+
+    /// Whether `set` has a lobe to sample here, for variant `V`.
+    #[inline]
+    pub fn can_sample_v<V: Variant>(&self, set: LobeSet) -> bool {
+        if V::SINGLE_DIFFUSE {
+            return set == LobeSet::All && !self.lobes.is_empty();
+        }
+        self.can_sample(set)
     }
 
     /// [`Bsdf::eval_cos`] over the lobes of `set` only.
@@ -394,6 +474,13 @@ impl<'a> Materials<'a> {
     /// Resolves the material of `sp` into `out` (cleared first): textures
     /// looked up, frame transforms applied, normals flipped to the ray's side.
     pub fn bsdf(&self, sp: &SurfacePoint, out: &mut Bsdf) {
+        self.bsdf_in::<General>(sp, out)
+    }
+
+    /// [`Materials::bsdf`] for a surface point made by
+    /// [`SurfacePoint::new_in::<V>`]: map chains only where `V` has maps.
+    #[inline]
+    pub fn bsdf_in<V: Variant>(&self, sp: &SurfacePoint, out: &mut Bsdf) {
         out.lobes.clear();
         let m = sp.material as usize;
         let (Some(mat), Some(paths)) = (self.blob.manifest.materials.get(m), self.paths.get(m))
@@ -403,7 +490,7 @@ impl<'a> Materials<'a> {
         let side = if sp.front { 1.0 } else { -1.0 };
         for path in paths {
             let mut frame = sp.frame;
-            for &mi in &path.maps {
+            for &mi in path.maps.iter().filter(|_| V::MAPS) {
                 frame = match &mat.nodes[mi as usize] {
                     BsdfNode::NormalMap { texture, .. } => match self.texture(*texture) {
                         Some(t) => frame::normal_map(frame, t, sp.uv, sp.ng_front),

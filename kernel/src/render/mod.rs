@@ -16,6 +16,7 @@ pub mod raycasting;
 use crate::film::Image;
 use crate::scene::Scene;
 use crate::shading::MaterialError;
+use crate::variant::VariantId;
 use formats::{Blob, Renderer};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -32,6 +33,9 @@ pub struct RenderOptions {
     pub spp: Option<u32>,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Forces a render variant (default: the narrowest that handles the
+    /// scene's features, [`crate::variant::pick`]).
+    pub variant: Option<VariantId>,
 }
 
 /// Counts of one render.
@@ -79,6 +83,8 @@ pub struct RenderOutput {
     pub renderer: &'static str,
     /// `linear` or `bvh`.
     pub intersector: &'static str,
+    /// The specialised code that rendered it ([`crate::variant`]).
+    pub variant: &'static str,
     /// Things the user should know (printed once each).
     pub warnings: Vec<String>,
 }
@@ -128,12 +134,24 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
         )),
     };
     let scene = Scene::new(blob)?;
+    let variant = match opts.variant {
+        Some(v) if v.handles().contains(blob.features) => v,
+        Some(v) => {
+            warnings.push(format!(
+                "variant `{}` cannot render this scene's features; using `{}`",
+                v.name(),
+                crate::variant::pick(blob.features).name()
+            ));
+            crate::variant::pick(blob.features)
+        }
+        None => crate::variant::pick(blob.features),
+    };
     let run = || {
         let start = Instant::now();
-        let (image, stats) = match path_config {
-            None => render_tiles(&scene, opts, raycasting::Raycaster::new(&scene, opts.seed)),
-            Some(c) => render_tiles(&scene, opts, path::PathTracer::new(&scene, opts.seed, c)),
-        };
+        let (image, stats) = crate::with_variant!(variant, V => match path_config {
+            None => render_tiles(&scene, opts, raycasting::Raycaster::<V>::new(&scene, opts.seed)),
+            Some(c) => render_tiles(&scene, opts, path::PathTracer::<V>::new(&scene, opts.seed, c)),
+        });
         (image, stats, start.elapsed(), rayon::current_num_threads())
     };
     let (image, stats, elapsed, threads) = match opts.threads {
@@ -174,6 +192,7 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
         spp: path_config.map_or(1, |c| c.spp),
         renderer,
         intersector: scene.accel.name(),
+        variant: variant.name(),
         warnings,
     })
 }

@@ -32,11 +32,13 @@
 
 use super::{PixelRenderer, RenderStats};
 use crate::geometry::{spawn_ray, Intersector};
-use crate::lights::{direct, emitted, emitted_along, DirectStats};
+use crate::lights::{direct_v, emitted, emitted_along, DirectStats};
 use crate::sampling::{mix64, power_heuristic, r2, Rng};
 use crate::scene::Scene;
 use crate::shading::{Bsdf, LobeSet, SurfacePoint};
+use crate::variant::Variant;
 use glam::Vec3;
+use std::marker::PhantomData;
 
 /// The surface hits a path may have before the safety cap stops it.
 pub const SAFETY_CAP: u32 = 1024;
@@ -82,8 +84,9 @@ impl PathConfig {
     }
 }
 
-/// The path integrator over one scene.
-pub struct PathTracer<'s, 'a> {
+/// The path integrator over one scene, specialised to variant `V`.
+pub struct PathTracer<'s, 'a, V: Variant> {
+    variant: PhantomData<V>,
     scene: &'s Scene<'a>,
     seed: u64,
     config: PathConfig,
@@ -92,10 +95,11 @@ pub struct PathTracer<'s, 'a> {
     capped: bool,
 }
 
-impl<'s, 'a> PathTracer<'s, 'a> {
+impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
     pub fn new(scene: &'s Scene<'a>, seed: u64, config: PathConfig) -> Self {
         let capped = config.max_depth == SAFETY_CAP - 1;
         PathTracer {
+            variant: PhantomData,
             scene,
             seed,
             config,
@@ -121,7 +125,7 @@ impl<'s, 'a> PathTracer<'s, 'a> {
         let mut prev_p = ray.o;
         let mut depth = 0u32;
         while let Some(hit) = s.accel.closest_hit(&ray, f32::INFINITY) {
-            let sp = SurfacePoint::new(s.blob, &ray, &hit);
+            let sp = SurfacePoint::new_in::<V>(s.blob, &ray, &hit);
             match prev_pdf {
                 None => l += beta * emitted(s.blob, &sp),
                 Some(pdf) => {
@@ -135,16 +139,16 @@ impl<'s, 'a> PathTracer<'s, 'a> {
             if depth > cfg.max_depth {
                 break;
             }
-            s.materials.bsdf(&sp, bsdf);
+            s.materials.bsdf_in::<V>(&sp, bsdf);
             if bsdf.is_black() {
                 break;
             }
             let last = depth == cfg.max_depth;
             let continues = !last || cfg.trailing_emission;
-            let can_continue = continues && bsdf.can_sample(cfg.continuation);
+            let can_continue = continues && bsdf.can_sample_v::<V>(cfg.continuation);
             let mut ds = DirectStats::default();
             let mis = can_continue.then_some(cfg.continuation);
-            l += beta * direct(s.blob, &s.accel, &sp, bsdf, mis, rng, &mut ds);
+            l += beta * direct_v::<V, _>(s.blob, &s.accel, &sp, bsdf, mis, rng, &mut ds);
             stats.shadow_rays += ds.shadow_rays;
             stats.guarded += ds.guarded;
             if !can_continue {
@@ -152,7 +156,7 @@ impl<'s, 'a> PathTracer<'s, 'a> {
             }
             let u_lobe = rng.uniform();
             let u = rng.uniform2();
-            let Some(bs) = bsdf.sample(cfg.continuation, sp.wo, sp.ng, u_lobe, u) else {
+            let Some(bs) = bsdf.sample_v::<V>(cfg.continuation, sp.wo, sp.ng, u_lobe, u) else {
                 break;
             };
             beta *= bs.weight;
@@ -181,7 +185,7 @@ impl<'s, 'a> PathTracer<'s, 'a> {
     }
 }
 
-impl PixelRenderer for PathTracer<'_, '_> {
+impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
     type Scratch = Bsdf;
 
     fn pixel(&self, x: u32, y: u32, bsdf: &mut Bsdf, stats: &mut RenderStats) -> Vec3 {

@@ -5,25 +5,32 @@
 
 use super::{PixelRenderer, RenderStats};
 use crate::geometry::Intersector;
-use crate::lights::{direct, emitted, DirectStats};
+use crate::lights::{direct_v, emitted, DirectStats};
 use crate::sampling::Rng;
 use crate::scene::Scene;
 use crate::shading::{Bsdf, SurfacePoint};
+use crate::variant::Variant;
 use glam::Vec3;
+use std::marker::PhantomData;
 
-/// The raycasting renderer over one scene.
-pub struct Raycaster<'s, 'a> {
+/// The raycasting renderer over one scene, specialised to variant `V`.
+pub struct Raycaster<'s, 'a, V: Variant> {
+    variant: PhantomData<V>,
     scene: &'s Scene<'a>,
     seed: u64,
 }
 
-impl<'s, 'a> Raycaster<'s, 'a> {
+impl<'s, 'a, V: Variant> Raycaster<'s, 'a, V> {
     pub fn new(scene: &'s Scene<'a>, seed: u64) -> Self {
-        Raycaster { scene, seed }
+        Raycaster {
+            variant: PhantomData,
+            scene,
+            seed,
+        }
     }
 }
 
-impl PixelRenderer for Raycaster<'_, '_> {
+impl<V: Variant> PixelRenderer for Raycaster<'_, '_, V> {
     type Scratch = Bsdf;
 
     fn pixel(&self, x: u32, y: u32, bsdf: &mut Bsdf, stats: &mut RenderStats) -> Vec3 {
@@ -33,13 +40,13 @@ impl PixelRenderer for Raycaster<'_, '_> {
         let Some(hit) = s.accel.closest_hit(&ray, f32::INFINITY) else {
             return Vec3::ZERO;
         };
-        let sp = SurfacePoint::new(s.blob, &ray, &hit);
+        let sp = SurfacePoint::new_in::<V>(s.blob, &ray, &hit);
         let mut radiance = emitted(s.blob, &sp);
-        s.materials.bsdf(&sp, bsdf);
+        s.materials.bsdf_in::<V>(&sp, bsdf);
         let pixel = y as u64 * s.camera.width() as u64 + x as u64;
         let mut rng = Rng::for_sample(self.seed, pixel, 0);
         let mut ds = DirectStats::default();
-        radiance += direct(s.blob, &s.accel, &sp, bsdf, None, &mut rng, &mut ds);
+        radiance += direct_v::<V, _>(s.blob, &s.accel, &sp, bsdf, None, &mut rng, &mut ds);
         stats.shadow_rays += ds.shadow_rays;
         radiance
     }
