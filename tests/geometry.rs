@@ -1126,6 +1126,7 @@ fn hand_blob(
             triangles: tris.len() as u64,
             ..Default::default()
         },
+        inputs: vec![],
     };
     let shading = vec![
         TriShading {

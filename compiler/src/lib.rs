@@ -24,6 +24,7 @@ pub mod bake;
 pub mod camera;
 pub mod diag;
 pub mod emit;
+pub mod fresh;
 pub mod ir;
 pub mod irprint;
 pub mod parse;
@@ -228,7 +229,7 @@ fn compile_source(
             intersector,
         )
     });
-    let manifest = Manifest {
+    let mut manifest = Manifest {
         source: path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -258,6 +259,7 @@ fn compile_source(
                 max: f3(hi),
             },
         ),
+        inputs: Vec::new(),
         stats: CompileStats {
             triangles: baked.triangles.len() as u64,
             degenerate_dropped: baked.degenerate,
@@ -325,20 +327,25 @@ fn compile_source(
     }
 
     let t = Instant::now();
-    let mut hasher = blake3::Hasher::new();
-    hasher.update(b"kiln scenec ");
-    hasher.update(VERSION.as_bytes());
-    hasher.update(&(raw.len() as u64).to_le_bytes());
-    hasher.update(raw);
     // Paths relative to the scene's folder, so the hash does not depend on
     // where the checkout lives.
     let base = std::fs::canonicalize(base_dir).unwrap_or_else(|_| base_dir.to_path_buf());
-    for (p, h) in cache.input_hashes() {
-        let rel = p.strip_prefix(&base).unwrap_or(&p);
-        hasher.update(rel.to_string_lossy().as_bytes());
-        hasher.update(&h);
-    }
-    let content_hash = *hasher.finalize().as_bytes();
+    let inputs: Vec<formats::InputFile> = cache
+        .inputs()
+        .into_iter()
+        .map(|(p, r)| formats::InputFile {
+            path: p
+                .strip_prefix(&base)
+                .unwrap_or(&p)
+                .to_string_lossy()
+                .into_owned(),
+            size: r.size,
+            mtime_ns: r.mtime_ns,
+            hash: r.hash,
+        })
+        .collect();
+    let content_hash = fresh::content_hash(raw, &inputs);
+    manifest.inputs = inputs;
     let mut w = BlobWriter::new();
     w.manifest(&manifest)
         .pod(SectionKind::Triangles, &baked.triangles)

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 #[command(
     name = "scenec",
     version,
-    after_help = "Examples:\n  scenec scenes/cornell-box.xml -o cornell.bin\n  scenec scene.xml --emit ir\n  scenec scene.xml --timings\n\nExit codes: 0 success, 1 the scene has errors, 2 bad usage."
+    after_help = "Examples:\n  scenec scenes/cornell-box.xml -o cornell.bin\n  scenec scene.xml --emit ir\n  scenec scene.xml --timings\n\nAn output that is up to date (the blob's content hash equals that of the\nscene, the files it reads and this compiler) is left alone; --force compiles.\n\nExit codes: 0 success, 1 the scene has errors, 2 bad usage."
 )]
 struct Cli {
     /// The scene file (XML).
@@ -27,6 +27,10 @@ struct Cli {
     /// Print the time each compiler phase took.
     #[arg(long)]
     timings: bool,
+    /// Compile even if the output is up to date with the scene and every
+    /// file it reads.
+    #[arg(long)]
+    force: bool,
     /// Colour diagnostics.
     #[arg(long, value_name = "WHEN", default_value = "auto")]
     color: Color,
@@ -52,6 +56,25 @@ fn main() -> ExitCode {
         Color::Never => false,
         Color::Auto => std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
     };
+    let path = cli
+        .output
+        .clone()
+        .unwrap_or_else(|| cli.scene.with_extension("bin"));
+    // Compile once: an output whose content hash matches the inputs as
+    // they are now is kept (without --emit, which needs the compile).
+    if !cli.force && cli.emit.is_none() {
+        if let scenec::fresh::Freshness::UpToDate { inputs, .. } =
+            scenec::fresh::check(&cli.scene, &path)
+        {
+            eprintln!(
+                "scenec: `{}` is up to date with `{}` and the {inputs} file{} it reads; nothing to do (--force compiles anyway)",
+                path.display(),
+                cli.scene.display(),
+                if inputs == 1 { "" } else { "s" }
+            );
+            return ExitCode::SUCCESS;
+        }
+    }
     let c = scenec::compile(&cli.scene);
     eprint!("{}", c.render_diagnostics(color));
     let mut timings = c.timings;
@@ -71,10 +94,6 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
     }
-    let path = cli
-        .output
-        .clone()
-        .unwrap_or_else(|| cli.scene.with_extension("bin"));
     let t = Instant::now();
     let written = scenec::write_atomic(&path, &out.blob);
     timings.push(("save", t.elapsed()));

@@ -236,6 +236,60 @@ impl<'a> Blob<'a> {
         Ok(blob)
     }
 
+    /// Reads only the header and the manifest of a blob from `r` (a file,
+    /// say), checking the header, the section table and the manifest's own
+    /// checksum: enough for an up-to-date check, without reading (or
+    /// validating) the large sections. Use [`Blob::parse`] to render.
+    pub fn read_manifest<R: std::io::Read + std::io::Seek>(
+        r: &mut R,
+    ) -> Result<(Header, Manifest), BlobError> {
+        use std::io::SeekFrom;
+        let io = |e: std::io::Error| invalid(format!("cannot read the blob: {e}"));
+        let header_len = std::mem::size_of::<Header>();
+        let mut head = vec![0u8; header_len];
+        r.read_exact(&mut head).map_err(|_| BlobError::BadMagic)?;
+        if head[..8] != MAGIC {
+            return Err(BlobError::BadMagic);
+        }
+        let header: Header = bytemuck::pod_read_unaligned(&head);
+        if header.version != VERSION {
+            return Err(BlobError::Version {
+                found: header.version,
+                expected: VERSION,
+            });
+        }
+        let entry_len = std::mem::size_of::<SectionEntry>();
+        let count = (header.section_count as usize).min(64);
+        let mut table = vec![0u8; count * entry_len];
+        r.read_exact(&mut table).map_err(io)?;
+        head.extend_from_slice(&table);
+        if header.section_count as usize != count
+            || header_checksum(&head) != header.header_checksum
+        {
+            return Err(BlobError::Checksum("header"));
+        }
+        let entry = table
+            .chunks_exact(entry_len)
+            .map(bytemuck::pod_read_unaligned::<SectionEntry>)
+            .find(|e| e.kind == SectionKind::Manifest as u32)
+            .ok_or(BlobError::MissingSection(SectionKind::Manifest.name()))?;
+        if entry
+            .offset
+            .checked_add(entry.len)
+            .is_none_or(|end| end > header.file_len)
+            || entry.len > 1 << 30
+        {
+            return Err(invalid("the manifest runs past the end of the blob"));
+        }
+        r.seek(SeekFrom::Start(entry.offset)).map_err(io)?;
+        let mut data = vec![0u8; entry.len as usize];
+        r.read_exact(&mut data).map_err(io)?;
+        if crate::checksum(&data) != entry.checksum {
+            return Err(BlobError::Checksum(SectionKind::Manifest.name()));
+        }
+        Ok((header, decode_manifest(&data)?))
+    }
+
     /// Checks every index and every number the kernel relies on.
     fn validate(&self) -> Result<(), BlobError> {
         let m = &self.manifest;

@@ -23,6 +23,23 @@ pub struct Manifest {
     /// World bounding box of all geometry (empty: min > max).
     pub bounds: Aabb,
     pub stats: CompileStats,
+    /// Every file the scene read besides its XML (OBJ meshes, images),
+    /// sorted by path: what an up-to-date check must look at again.
+    pub inputs: Vec<InputFile>,
+}
+
+/// A file a scene read, as the content hash covers it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InputFile {
+    /// Relative to the scene file's folder when inside it (so the hash does
+    /// not depend on where a checkout lives), else absolute.
+    pub path: String,
+    /// Size and modification time (ns since the epoch) when it was read: an
+    /// unchanged stat lets an up-to-date check skip re-hashing the file.
+    pub size: u64,
+    pub mtime_ns: u64,
+    /// blake3 of its bytes.
+    pub hash: [u8; 32],
 }
 
 /// An axis-aligned box.

@@ -236,9 +236,10 @@ mod tests {
         let buf = formats::AlignedBuf::new(&bytes);
         let blob = Blob::parse(buf.as_bytes()).unwrap();
         let s = summary(Path::new("scene.bin"), &blob);
+        let version = format!("kiln blob version {}", formats::VERSION);
         for want in [
             "scene.bin",
-            "kiln blob version 1",
+            &version,
             "0707070707",
             "diffuse, point-light",
             "triangles    2",

@@ -192,6 +192,7 @@ impl SceneBuilder {
                 triangles: self.triangles.len() as u64,
                 ..Default::default()
             },
+            inputs: vec![],
         };
         let mut w = BlobWriter::new();
         w.manifest(&manifest);

@@ -63,6 +63,7 @@ fn blob(dir: &Path, renderer: Renderer) -> PathBuf {
             max: [1.0, 1.0, 0.0],
         },
         stats: CompileStats::default(),
+        inputs: vec![],
     };
     let mut w = BlobWriter::new();
     w.manifest(&manifest)
@@ -210,8 +211,9 @@ fn info_summarises_the_blob() {
     let o = kernel(&["info", s(&scene)]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
+    let version = format!("version {}", formats::VERSION);
     for want in [
-        "version 1",
+        &version,
         "abababab",
         "diffuse, point-light",
         "triangles    2",

@@ -98,6 +98,7 @@ fn blob(dir: &Path, bvh: bool) -> PathBuf {
             max: [3.0, 3.0, 0.0],
         },
         stats: CompileStats::default(),
+        inputs: vec![],
     };
     let mut w = BlobWriter::new();
     w.manifest(&manifest)

@@ -119,6 +119,28 @@ pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, AssetError> {
     std::fs::read(path).map_err(|e| AssetError::io(path, &e))
 }
 
+/// What the cache remembers of a file it read: its hash, and its size and
+/// modification time taken before reading (so a change after the stat
+/// shows as a stale stat and the file is hashed again).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InputRecord {
+    pub hash: [u8; 32],
+    pub size: u64,
+    pub mtime_ns: u64,
+}
+
+/// A file's size and modification time in ns since the epoch (0 if the
+/// platform gives none).
+pub fn stat(path: &Path) -> std::io::Result<(u64, u64)> {
+    let m = std::fs::metadata(path)?;
+    let mtime = m
+        .modified()
+        .ok()
+        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+        .map_or(0, |d| d.as_nanos() as u64);
+    Ok((m.len(), mtime))
+}
+
 /// A cache slot: filled once, by whichever thread asks first.
 type Slot<T> = Arc<OnceLock<Result<Arc<T>, AssetError>>>;
 
@@ -133,7 +155,7 @@ type Slot<T> = Arc<OnceLock<Result<Arc<T>, AssetError>>>;
 pub struct AssetCache {
     objs: Mutex<HashMap<PathBuf, Slot<ObjMesh>>>,
     textures: Mutex<HashMap<(PathBuf, Usage), Slot<TextureImage>>>,
-    hashes: Mutex<BTreeMap<PathBuf, [u8; 32]>>,
+    hashes: Mutex<BTreeMap<PathBuf, InputRecord>>,
     decodes: AtomicUsize,
 }
 
@@ -154,6 +176,7 @@ impl AssetCache {
         let key = canonical(path)?;
         let slot = Arc::clone(lock(&self.objs).entry(key.clone()).or_default());
         slot.get_or_init(|| {
+            let (size, mtime_ns) = stat(path).map_err(|e| AssetError::io(path, &e))?;
             let bytes = read_file(path)?;
             self.decodes.fetch_add(1, Ordering::Relaxed);
             // Hash on one core while the other parses.
@@ -161,7 +184,14 @@ impl AssetCache {
                 || crate::formats_checksum(&bytes),
                 || obj::parse_obj(&bytes, path),
             );
-            lock(&self.hashes).insert(key, hash);
+            lock(&self.hashes).insert(
+                key,
+                InputRecord {
+                    hash,
+                    size,
+                    mtime_ns,
+                },
+            );
             mesh.map(Arc::new)
         })
         .clone()
@@ -187,7 +217,15 @@ impl AssetCache {
     pub fn input_hashes(&self) -> Vec<(PathBuf, [u8; 32])> {
         lock(&self.hashes)
             .iter()
-            .map(|(p, h)| (p.clone(), *h))
+            .map(|(p, r)| (p.clone(), r.hash))
+            .collect()
+    }
+
+    /// Every file read so far with its record, sorted by canonical path.
+    pub fn inputs(&self) -> Vec<(PathBuf, InputRecord)> {
+        lock(&self.hashes)
+            .iter()
+            .map(|(p, r)| (p.clone(), *r))
             .collect()
     }
 
@@ -197,10 +235,18 @@ impl AssetCache {
     }
 
     fn read(&self, path: &Path, key: PathBuf) -> Result<Vec<u8>, AssetError> {
+        let (size, mtime_ns) = stat(path).map_err(|e| AssetError::io(path, &e))?;
         let bytes = read_file(path)?;
         self.decodes.fetch_add(1, Ordering::Relaxed);
         let hash = *blake3::hash(&bytes).as_bytes();
-        lock(&self.hashes).insert(key, hash);
+        lock(&self.hashes).insert(
+            key,
+            InputRecord {
+                hash,
+                size,
+                mtime_ns,
+            },
+        );
         Ok(bytes)
     }
 }
