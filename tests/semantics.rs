@@ -432,3 +432,81 @@ fn obj_faces_keep_their_order_and_zero_area_ones_are_dropped() {
         );
     });
 }
+
+/// Materials and textures nobody uses are not loaded or written: an unused
+/// definition's texture file is never read (a broken one is no error) and
+/// the blob holds only what the geometry uses, with a warning each.
+#[test]
+fn unused_materials_and_textures_are_not_loaded_or_written() {
+    let xml = format!(
+        r#"<scene>
+  <material id="unused"><diffuse><albedo><texture filename="broken.png"/></albedo></diffuse></material>
+  <texture filename="good.png" type="nearest"/>
+  <triangleMesh><material><diffuse/></material>{TRI}</triangleMesh>
+  <light type="point" position="0 0 1" power="1"/>
+</scene>"#
+    );
+    let (d, out) = compile_text(
+        &xml,
+        &[("broken.png", b"not a png"), ("good.png", &make_png())],
+    );
+    let out = out.unwrap_or_else(|| panic!("compiles: {d}"));
+    assert!(
+        d.contains("material `unused` is defined but never used"),
+        "{d}"
+    );
+    assert!(d.contains("is preloaded but never used"), "{d}");
+    with_blob(&out, |b| {
+        assert_eq!(b.manifest.materials.len(), 1);
+        assert!(b.manifest.textures.is_empty() && b.texels.is_empty());
+        assert!(b.manifest.inputs.is_empty(), "{:?}", b.manifest.inputs);
+    });
+}
+
+/// The feature set names exactly what a scene uses: taking a feature out
+/// of the scene takes it out of the set.
+#[test]
+fn removing_a_feature_from_a_scene_removes_it_from_the_set() {
+    use formats::FeatureSet as F;
+    let scene = |material: &str, light: &str| {
+        format!(
+            r#"<scene><triangleMesh><material>{material}</material>{TRI}</triangleMesh>{light}</scene>"#
+        )
+    };
+    let point = r#"<light type="point" position="0 0 1" power="1"/>"#;
+    let spot = r#"<light type="spot" position="0 0 1" direction="0 0 -1" power="1"/>"#;
+    let sum = r#"<diffuse/><phong><albedo value="0.3"/></phong>"#;
+    let full = compile_ok(&scene(sum, &format!("{point}{spot}")))
+        .1
+        .features;
+    for f in [
+        F::DIFFUSE,
+        F::PHONG,
+        F::SUM,
+        F::POINT_LIGHT,
+        F::SPOT_LIGHT,
+        F::BVH,
+    ] {
+        assert!(full.contains(f), "{full:?} lacks {f:?}");
+    }
+    for (xml, gone) in [
+        (
+            scene("<diffuse/>", &format!("{point}{spot}")),
+            [F::PHONG, F::SUM],
+        ),
+        (scene(sum, point), [F::SPOT_LIGHT, F::SPOT_LIGHT]),
+        (scene(sum, spot), [F::POINT_LIGHT, F::POINT_LIGHT]),
+        (
+            format!(
+                r#"<scene><intersector type="linear"/><triangleMesh><material>{sum}</material>{TRI}</triangleMesh>{point}{spot}</scene>"#
+            ),
+            [F::BVH, F::BVH],
+        ),
+    ] {
+        let f = compile_ok(&xml).1.features;
+        for g in gone {
+            assert!(!f.contains(g), "{f:?} still has {g:?}");
+        }
+        assert_eq!(f.0 & !full.0, 0, "{f:?} gained a feature");
+    }
+}

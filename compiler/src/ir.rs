@@ -107,6 +107,9 @@ pub struct Ir {
     pub lights: Vec<LightIr>,
     /// Geometry directly under `<scene>`, in document order.
     pub roots: Vec<Handle<Node>>,
+    /// Materials defined directly under `<scene>` (definitions only), in
+    /// document order.
+    pub material_defs: Vec<Handle<MaterialIr>>,
 }
 
 impl Ir {

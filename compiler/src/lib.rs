@@ -457,6 +457,27 @@ fn load_assets(ir: &Ir, cache: &AssetCache, diags: &mut Diagnostics) -> Loaded {
             collect_textures(ir, &ir.materials[m].items, &mut tex, &mut seen);
         }
     }
+    // `seen` now holds every material used, nested ones included. (Not
+    // with errors: a definition with an error is often why it is unused.)
+    let mut warned = HashSet::new();
+    let defs: &[_] = if diags.has_errors() {
+        &[]
+    } else {
+        &ir.material_defs
+    };
+    for &d in defs {
+        if !seen.contains(&d) && warned.insert(d) {
+            let m = &ir.materials[d];
+            let name = m.id.as_deref().unwrap_or("(anonymous)");
+            diags.push(
+                Diagnostic::warning(format!(
+                    "material `{name}` is defined but never used; it is not written to the blob"
+                ))
+                .at(m.span, "unused")
+                .help("bind it with `<material ref=\"...\"/>` in a `sceneGraphNode` or `triangleMesh`, or remove it"),
+            );
+        }
+    }
     let mut nodes: Vec<_> = used_nodes.into_iter().collect();
     nodes.sort();
     let obj_jobs: Vec<(Handle<Node>, &ObjRef)> = nodes

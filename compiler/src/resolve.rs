@@ -354,7 +354,9 @@ impl<'e> Resolver<'e, '_> {
                 }
                 "material" => {
                     // A definition only; lowered so that its errors show.
-                    self.material_use(child);
+                    if let Some(h) = self.material_use(child) {
+                        self.ir.material_defs.push(h);
+                    }
                 }
                 "light" => {
                     self.enter(child);
