@@ -84,3 +84,51 @@ fn specific_errors_name_the_problem() {
         parse(&b)
     );
 }
+
+/// `Blob::parse_trusted` (the kernel's own validated cache) skips the
+/// checksums and finiteness scans but no structural or index check: every
+/// truncation is still an error, a flipped byte gives an error or a blob
+/// whose indices are all in range, never a panic, and a corrupted material
+/// index or BVH child is caught as by `parse`.
+#[test]
+fn trusted_parsing_still_checks_every_index() {
+    let trusted = |bytes: &[u8]| {
+        let buf = AlignedBuf::new(bytes);
+        Blob::parse_trusted(buf.as_bytes()).map(|b| {
+            let (nm, nt) = (b.manifest.materials.len(), b.triangles.len());
+            assert!(b.tri_info.iter().all(|t| (t.material as usize) < nm));
+            assert_eq!(b.shading.len(), nt);
+        })
+    };
+    let blob = cornell();
+    trusted(&blob).unwrap();
+    for len in 0..blob.len() {
+        assert!(trusted(&blob[..len]).is_err(), "truncated to {len} bytes");
+    }
+    let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut accepted = 0;
+    for _ in 0..3000 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        let mut b = blob.clone();
+        let i = (x % b.len() as u64) as usize;
+        b[i] ^= 1 << (x >> 60 & 7);
+        accepted += trusted(&b).is_ok() as u32;
+    }
+    // Flips in vertex data are accepted (that is what trusting means).
+    assert!(accepted > 0);
+    // A material index out of range: found by both.
+    let buf = AlignedBuf::new(&blob);
+    let parsed = Blob::parse(buf.as_bytes()).unwrap();
+    let info = parsed
+        .sections
+        .iter()
+        .find(|e| e.kind == formats::SectionKind::TriInfo as u32)
+        .unwrap();
+    let mut b = blob.clone();
+    let at = info.offset as usize;
+    b[at..at + 4].copy_from_slice(&1000u32.to_le_bytes());
+    let err = trusted(&b).unwrap_err().to_string();
+    assert!(err.contains("names material 1000"), "{err}");
+}

@@ -108,6 +108,22 @@ fn cast<T: bytemuck::Pod>(bytes: &[u8], kind: SectionKind) -> Result<&[T], BlobE
 impl<'a> Blob<'a> {
     /// Checks every byte of `bytes` once and returns typed views.
     pub fn parse(bytes: &'a [u8]) -> Result<Blob<'a>, BlobError> {
+        Self::parse_with(bytes, true)
+    }
+
+    /// [`Blob::parse`] for a blob this program has already validated in
+    /// full (the kernel's own compile cache, whose record of the file's size
+    /// and modification time still matches): every structural check and
+    /// every index is checked as always, so the typed views are as safe to
+    /// use; the section checksums, the zero padding and the finiteness of
+    /// every vertex and shading record (what guards against corruption, not
+    /// against out-of-bounds access) are not re-read. A few milliseconds for
+    /// a million triangles instead of tens.
+    pub fn parse_trusted(bytes: &'a [u8]) -> Result<Blob<'a>, BlobError> {
+        Self::parse_with(bytes, false)
+    }
+
+    fn parse_with(bytes: &'a [u8], full: bool) -> Result<Blob<'a>, BlobError> {
         let header_len = std::mem::size_of::<Header>();
         if bytes.len() < header_len || bytes[..8] != MAGIC {
             return Err(BlobError::BadMagic);
@@ -177,7 +193,8 @@ impl<'a> Blob<'a> {
                 .filter(|&end| end <= bytes.len() as u64)
                 .ok_or_else(|| bad("runs past the end of the blob".into()))?;
             let data = &bytes[e.offset as usize..end as usize];
-            if crate::checksum(data) != e.checksum {
+            let checked = full || kind == SectionKind::Manifest;
+            if checked && crate::checksum(data) != e.checksum {
                 return Err(BlobError::Checksum(name));
             }
             let slot = &mut found[kind as usize];
@@ -202,7 +219,7 @@ impl<'a> Blob<'a> {
             if start < at {
                 return Err(invalid("sections overlap"));
             }
-            if bytes[at as usize..start as usize].iter().any(|&b| b != 0) {
+            if full && bytes[at as usize..start as usize].iter().any(|&b| b != 0) {
                 return Err(invalid("non-zero bytes in the padding between sections"));
             }
             at = end;
@@ -232,7 +249,7 @@ impl<'a> Blob<'a> {
             manifest,
             sections,
         };
-        blob.validate()?;
+        blob.validate(full)?;
         Ok(blob)
     }
 
@@ -290,8 +307,9 @@ impl<'a> Blob<'a> {
         Ok((header, decode_manifest(&data)?))
     }
 
-    /// Checks every index and every number the kernel relies on.
-    fn validate(&self) -> Result<(), BlobError> {
+    /// Checks every index and every number the kernel relies on (`full`:
+    /// also the finiteness of every vertex and shading record).
+    fn validate(&self, full: bool) -> Result<(), BlobError> {
         let m = &self.manifest;
         let n = self.triangles.len();
         if self.shading.len() != n || self.tri_info.len() != n {
@@ -306,12 +324,17 @@ impl<'a> Blob<'a> {
             return Err(invalid("too many triangles"));
         }
         let finite3 = |v: &[f32; 3]| v.iter().all(|x| x.is_finite());
-        for (i, t) in self.triangles.iter().enumerate() {
+        let (triangles, shading) = if full {
+            (self.triangles, self.shading)
+        } else {
+            (&[][..], &[][..])
+        };
+        for (i, t) in triangles.iter().enumerate() {
             if !t.v.iter().all(finite3) {
                 return Err(invalid(format!("triangle {i} has a non-finite vertex")));
             }
         }
-        for (i, s) in self.shading.iter().enumerate() {
+        for (i, s) in shading.iter().enumerate() {
             if !s.n.iter().all(finite3) || !s.uv.iter().flatten().all(|x| x.is_finite()) {
                 return Err(invalid(format!("triangle {i} has non-finite shading data")));
             }

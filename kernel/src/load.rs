@@ -104,6 +104,15 @@ impl BlobFile {
     pub fn parse(&self) -> Result<Blob<'_>, LoadError> {
         parse_bytes(&self.path, self.bytes())
     }
+
+    /// [`formats::Blob::parse_trusted`]: for a blob of the kernel's own
+    /// compile cache that it validated in full when it wrote it.
+    pub fn parse_trusted(&self) -> Result<Blob<'_>, LoadError> {
+        Blob::parse_trusted(self.bytes()).map_err(|source| LoadError::Blob {
+            path: self.path.clone(),
+            source,
+        })
+    }
 }
 
 /// Validates `bytes` as a blob read from `path` (used for buffers that are
