@@ -82,6 +82,15 @@ pub fn summary(path: &Path, blob: &Blob) -> String {
         m.source, m.compiler_version
     );
     let _ = writeln!(s, "  content hash {hash}");
+    if m.inputs.is_empty() {
+        let _ = writeln!(s, "  inputs       the scene file only");
+    } else {
+        let _ = writeln!(s, "  inputs       the scene file and");
+        for f in &m.inputs {
+            let h: String = f.hash[..8].iter().map(|b| format!("{b:02x}")).collect();
+            let _ = writeln!(s, "    {} ({}, blake3 {h}...)", f.path, bytes(f.size));
+        }
+    }
     let _ = writeln!(
         s,
         "  features     {}",
