@@ -33,6 +33,7 @@
 //! ```
 
 pub mod camera;
+pub mod converge;
 pub mod film;
 pub mod geometry;
 pub mod info;

@@ -4,6 +4,8 @@
 //! kernel SCENE.bin -o OUT.png [--seed N] [--threads N] [--spp N]
 //! kernel info SCENE.bin
 //! kernel trace SCENE.bin --rays RAYS.bin [--any-hit] [--threads N] [--out HITS.bin]
+//! kernel converge SCENE.bin [--reference REF.exr] [--max-spp N] [--csv OUT.csv] [--plot OUT.png]
+//! kernel converge plot A.csv B.csv -o OUT.png
 //! ```
 //!
 //! Exit codes: 0 success, 1 bad input (a missing, corrupt or unsupported
@@ -105,6 +107,9 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
+    /// Render at increasing samples per pixel and measure the error against
+    /// a reference: a CSV of time and error per level, and a log-log plot.
+    Converge(Box<kernel::converge::ConvergeArgs>),
 }
 
 fn fail(msg: impl std::fmt::Display, code: u8) -> ExitCode {
@@ -313,6 +318,10 @@ fn main() -> ExitCode {
             out: out.as_deref(),
             quiet: *quiet,
         }),
+        (Some(Command::Converge(args)), _, _) => match kernel::converge::run(args) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => fail(&e, e.code),
+        },
         (None, Some(scene), Some(output)) => render(&cli, scene, output),
         // clap enforces SCENE and -o without a subcommand.
         _ => fail(
