@@ -2,7 +2,7 @@
 //! one, interleaved, and prints the median render times and their ratio.
 //!
 //! ```text
-//! cargo run --release -p kernel --example variants -- SCENE.bin [RUNS] [SPP] [THREADS]
+//! cargo run --release -p kernel --example variants -- SCENE.bin [RUNS] [SPP or -] [THREADS]
 //! ```
 
 use kernel::render::{render, RenderOptions};
@@ -12,7 +12,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let path = args.get(1).ok_or("usage: variants SCENE.bin [RUNS] [SPP] [THREADS]")?;
     let runs: usize = args.get(2).map_or(Ok(5), |s| s.parse())?;
-    let spp: Option<u32> = args.get(3).map(|s| s.parse()).transpose()?;
+    let spp: Option<u32> = args.get(3).filter(|s| *s != "-").map(|s| s.parse()).transpose()?;
     let threads: Option<usize> = args.get(4).map(|s| s.parse()).transpose()?;
     let file = kernel::load::open(path.as_ref())?;
     let blob = file.parse()?;
