@@ -10,14 +10,21 @@ use kernel::variant::{pick, VariantId};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let path = args.get(1).ok_or("usage: variants SCENE.bin [RUNS] [SPP] [THREADS]")?;
+    let path = args
+        .get(1)
+        .ok_or("usage: variants SCENE.bin [RUNS] [SPP] [THREADS]")?;
     let runs: usize = args.get(2).map_or(Ok(5), |s| s.parse())?;
-    let spp: Option<u32> = args.get(3).filter(|s| *s != "-").map(|s| s.parse()).transpose()?;
+    let spp: Option<u32> = args
+        .get(3)
+        .filter(|s| *s != "-")
+        .map(|s| s.parse())
+        .transpose()?;
     let threads: Option<usize> = args.get(4).map(|s| s.parse()).transpose()?;
     let file = kernel::load::open(path.as_ref())?;
     let blob = file.parse()?;
     let special = pick(blob.features);
-    let mut times: Vec<(VariantId, Vec<f64>)> = vec![(special, vec![]), (VariantId::General, vec![])];
+    let mut times: Vec<(VariantId, Vec<f64>)> =
+        vec![(special, vec![]), (VariantId::General, vec![])];
     let mut images = Vec::new();
     for _ in 0..runs {
         for (v, t) in times.iter_mut() {
@@ -44,7 +51,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // specialised code), which can flip a Russian roulette decision and
     // change a path: compare the image means, not pixels.
     let mean = |im: &kernel::film::Image| {
-        im.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64).sum::<f64>() / im.pixels.len() as f64
+        im.pixels
+            .iter()
+            .map(|p| (p[0] + p[1] + p[2]) as f64)
+            .sum::<f64>()
+            / im.pixels.len() as f64
     };
     let max_diff = (mean(&images[0]) / mean(&images[1]) - 1.0).abs();
     println!(

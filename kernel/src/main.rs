@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! kernel SCENE.bin -o OUT.png [--seed N] [--threads N] [--spp N]
+//! kernel SCENE.xml -o OUT.png [--no-cache] [--recompile]   (compiles through the cache)
 //! kernel info SCENE.bin
 //! kernel trace SCENE.bin --rays RAYS.bin [--any-hit] [--threads N] [--out HITS.bin]
 //! kernel converge SCENE.bin [--reference REF.exr] [--max-spp N] [--csv OUT.csv] [--plot OUT.png]
@@ -10,6 +11,8 @@
 //!
 //! Exit codes: 0 success, 1 bad input (a missing, corrupt or unsupported
 //! blob), 2 bad usage (arguments, output name), 101 a bug (a panic).
+
+mod cache;
 
 use clap::{Parser, Subcommand};
 use kernel::film::Format;
@@ -29,15 +32,16 @@ use std::time::Instant;
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true,
     arg_required_else_help = true,
-    after_help = "Examples:\n  scenec scene.xml -o scene.bin\n  kernel scene.bin -o out.png\n  kernel scene.bin -o out.exr --seed 7 --threads 2\n  kernel info scene.bin\n  kernel trace scene.bin --rays rays.bin --threads 1\n\n\
+    after_help = "Examples:\n  scenec scene.xml -o scene.bin\n  kernel scene.bin -o out.png\n  kernel scene.xml -o out.png        (compiled once into the cache: $KILN_CACHE_DIR,\n                                     $XDG_CACHE_HOME/kiln or ~/.cache/kiln)\n  kernel scene.bin -o out.exr --seed 7 --threads 2\n  kernel info scene.bin\n  kernel trace scene.bin --rays rays.bin --threads 1\n\n\
                   Exit codes: 0 success, 1 bad input (missing, corrupt or unsupported blob), 2 bad usage."
 )]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
 
-    /// The compiled scene (a blob written by `scenec`).
-    #[arg(value_name = "SCENE.bin", required = true)]
+    /// The compiled scene (a blob written by `scenec`), or a scene file
+    /// (`.xml`), compiled through the cache directory.
+    #[arg(value_name = "SCENE.bin|SCENE.xml", required = true)]
     scene: Option<PathBuf>,
 
     /// The image to write: `.png` (8-bit sRGB), `.exr` or `.pfm` (linear float).
@@ -63,6 +67,31 @@ struct Cli {
     /// No progress bar and no closing summary line.
     #[arg(short, long)]
     quiet: bool,
+
+    /// With a `.xml` scene: compile in memory, neither reading nor writing
+    /// the cache.
+    #[arg(long)]
+    no_cache: bool,
+
+    /// With a `.xml` scene: compile even if the cached blob is up to date.
+    #[arg(long)]
+    recompile: bool,
+
+    /// Render with this specialised code variant instead of the narrowest
+    /// one that handles the scene's features (for benchmarks; a variant
+    /// that cannot render the scene is replaced, with a warning).
+    #[arg(long, value_name = "NAME", value_parser = variant_name)]
+    variant: Option<kernel::variant::VariantId>,
+}
+
+fn variant_name(s: &str) -> Result<kernel::variant::VariantId, String> {
+    kernel::variant::by_name(s).ok_or_else(|| {
+        let names: Vec<_> = kernel::variant::VariantId::ALL
+            .iter()
+            .map(|v| v.name())
+            .collect();
+        format!("unknown variant `{s}`; one of: {}", names.join(", "))
+    })
 }
 
 #[derive(Subcommand, Debug)]
@@ -220,20 +249,81 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
         }
     }
     let start = Instant::now();
-    let file = match kernel::load::open(scene) {
-        Ok(f) => f,
+    let is_xml = scene
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
+    let (prepared, source) = if is_xml {
+        let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+        match cache::prepare(scene, cli.no_cache, cli.recompile, color) {
+            Ok((p, what)) => {
+                if !cli.quiet {
+                    eprintln!("kernel: {}: {what}", scene.display());
+                }
+                (p, what)
+            }
+            Err(cache::PrepareError::Compile) => return ExitCode::from(1),
+            Err(cache::PrepareError::Other(e)) => return fail(e, 1),
+        }
+    } else {
+        match kernel::load::open(scene) {
+            Ok(file) => (
+                cache::Prepared::Cached {
+                    file,
+                    trusted: false,
+                },
+                "a compiled blob".to_string(),
+            ),
+            Err(e) => return fail(e, 1),
+        }
+    };
+    fn parse<'p>(
+        p: &'p cache::Prepared,
+        scene: &Path,
+        is_xml: bool,
+    ) -> Result<formats::Blob<'p>, kernel::load::LoadError> {
+        match p {
+            cache::Prepared::Cached { file, trusted } if *trusted => file.parse_trusted(),
+            cache::Prepared::Cached { file, .. } => file.parse().inspect(|b| {
+                if is_xml {
+                    cache::validated(file, &b.header.content_hash);
+                }
+            }),
+            cache::Prepared::InMemory { buf } => kernel::load::parse_bytes(scene, buf.as_bytes()),
+        }
+    }
+    // A damaged cache entry is compiled again, not reported as bad input.
+    let retry;
+    let (blob, prepared, source) = match parse(&prepared, scene, is_xml) {
+        Ok(b) => (b, &prepared, source),
+        Err(e) if is_xml && !cli.no_cache => {
+            eprintln!(
+                "warning: the cached blob of `{}` cannot be used ({e}); compiling again",
+                scene.display()
+            );
+            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+            retry = match cache::prepare(scene, cli.no_cache, true, color) {
+                Ok(p) => p,
+                Err(cache::PrepareError::Compile) => return ExitCode::from(1),
+                Err(cache::PrepareError::Other(e)) => return fail(e, 1),
+            };
+            if !cli.quiet {
+                eprintln!("kernel: {}: {}", scene.display(), retry.1);
+            }
+            match parse(&retry.0, scene, is_xml) {
+                Ok(b) => (b, &retry.0, retry.1.clone()),
+                Err(e) => return fail(e, 1),
+            }
+        }
         Err(e) => return fail(e, 1),
     };
-    let blob = match file.parse() {
-        Ok(b) => b,
-        Err(e) => return fail(e, 1),
-    };
+    let trusted = matches!(prepared, cache::Prepared::Cached { trusted: true, .. });
+    let ready = start.elapsed();
     let opts = RenderOptions {
         seed: cli.seed,
         threads: cli.threads.map(|n| n as usize),
         spp: cli.spp,
         progress: !cli.quiet && std::io::stderr().is_terminal(),
-        variant: None,
+        variant: cli.variant,
     };
     let out = match kernel::render::render(&blob, &opts) {
         Ok(o) => o,
@@ -249,6 +339,23 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
     let secs = out.elapsed.as_secs_f64();
     if cli.stats {
         let s = &out.stats;
+        eprintln!(
+            "stats: scene            {source}{}",
+            if trusted {
+                ", validated before (trusted)"
+            } else {
+                ""
+            }
+        );
+        eprintln!(
+            "stats: ready in         {:.1} ms (open, compile if needed, validate)",
+            ready.as_secs_f64() * 1e3
+        );
+        eprintln!(
+            "stats: variant          {} (features: {})",
+            out.variant,
+            blob.features.names().join(", ")
+        );
         eprintln!("stats: samples/pixel    {}", out.spp);
         eprintln!("stats: camera rays      {}", s.camera_rays);
         eprintln!("stats: bounce rays      {}", s.bounce_rays);

@@ -21,13 +21,13 @@ use crate::sampling::{
     cos_pow_between, cosine_hemisphere_pdf, phong_lobe_pdf_between, sample_cosine_hemisphere,
     sample_phong_lobe, to_world,
 };
+use crate::variant::{General, Variant};
 use formats::{
     Blob, BsdfNode, ColorSource, ScalarSource, NO_LIGHT, SHADING_HAS_NORMALS, SHADING_HAS_UVS,
 };
 use frame::{coordinate_system, face_forward, normalize_or, Frame};
 use glam::{DVec3, Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
-use crate::variant::{General, Variant};
 use texture::Texture;
 
 /// A ray's hit, ready for shading.
