@@ -14,6 +14,7 @@
 //! and unused slots last ([`formats::BVH4_EMPTY`], an inverted box).
 
 use formats::{Bvh4Node, Bvh8QNode, BvhNode};
+use rayon::prelude::*;
 
 /// Surface area (half of it: only comparisons matter) of a binary node's box.
 fn half_area(n: &BvhNode) -> f32 {
@@ -96,32 +97,85 @@ pub fn collapse4(nodes: &[BvhNode]) -> Vec<Bvh4Node> {
 /// As [`collapse4`] with up to 8 children per node, quantised
 /// ([`Bvh8QNode::quantise`]). `None` when a node does not quantise (a leaf
 /// of more than `u16::MAX` triangles or a non-finite box).
+///
+/// The top [`PAR_DEPTH`] wide levels collapse their children's subtrees in
+/// parallel (rayon) and concatenate them; below that a subtree is collapsed
+/// by one sequential pass. Both give the same pre-order layout, so the
+/// output does not depend on the thread count.
 pub fn collapse8(nodes: &[BvhNode]) -> Option<Vec<Bvh8QNode>> {
-    let mut out: Vec<Bvh8QNode> = Vec::with_capacity(nodes.len() / 4 + 1);
     if nodes.is_empty() {
-        return Some(out);
+        return Some(Vec::new());
     }
-    let mut work: Vec<(usize, Option<(usize, usize)>)> = vec![(0, None)];
+    collapse8_par(nodes, 0, 0)
+}
+
+/// Wide levels whose child subtrees are collapsed in parallel (up to
+/// `8^PAR_DEPTH` tasks).
+const PAR_DEPTH: u32 = 2;
+
+/// The wide node made from binary node `b`: its slots (interior children
+/// pointing at 0, patched by the caller) and the binary nodes of its
+/// interior children, in slot order with their slots.
+fn wide8(nodes: &[BvhNode], b: usize) -> Option<(Bvh8QNode, [(usize, usize); 8], usize)> {
+    let (slots, n) = gather::<8>(nodes, b);
+    let mut used = [([0.0f32; 3], [0.0f32; 3], 0u32, 0u32); 8];
+    let mut interior = [(0usize, 0usize); 8];
+    let mut ni = 0;
+    for (s, (u, &c)) in used.iter_mut().zip(&slots[..n]).enumerate() {
+        let node = &nodes[c];
+        // Interior children are patched when they are emitted.
+        let child = if node.count > 0 { node.index } else { 0 };
+        *u = (node.min, node.max, child, node.count);
+        if node.count == 0 {
+            interior[ni] = (c, s);
+            ni += 1;
+        }
+    }
+    Some((Bvh8QNode::quantise(&used[..n])?, interior, ni))
+}
+
+fn collapse8_par(nodes: &[BvhNode], b: usize, depth: u32) -> Option<Vec<Bvh8QNode>> {
+    if depth >= PAR_DEPTH {
+        return collapse8_seq(nodes, b);
+    }
+    let (root, interior, ni) = wide8(nodes, b)?;
+    let subs: Vec<Option<Vec<Bvh8QNode>>> = interior[..ni]
+        .par_iter()
+        .map(|&(c, _)| collapse8_par(nodes, c, depth + 1))
+        .collect();
+    let mut out = Vec::with_capacity(1 + subs.iter().flatten().map(Vec::len).sum::<usize>());
+    out.push(root);
+    for (sub, &(_, s)) in subs.into_iter().zip(&interior[..ni]) {
+        let sub = sub?;
+        let base = out.len() as u32;
+        out[0].child[s] = base;
+        out.extend(sub.into_iter().map(|mut n| {
+            for k in 0..8 {
+                if !n.is_empty_slot(k) && n.count[k] == 0 {
+                    n.child[k] += base;
+                }
+            }
+            n
+        }));
+    }
+    Some(out)
+}
+
+/// The wide subtree of binary node `b` in one sequential pass (pre-order,
+/// indices relative to its first node).
+fn collapse8_seq(nodes: &[BvhNode], b: usize) -> Option<Vec<Bvh8QNode>> {
+    let mut out: Vec<Bvh8QNode> = Vec::new();
+    let mut work: Vec<(usize, Option<(usize, usize)>)> = vec![(b, None)];
     while let Some((b, parent)) = work.pop() {
         let me = out.len();
         if let Some((p, s)) = parent {
             out[p].child[s] = me as u32;
         }
-        let (slots, n) = gather::<8>(nodes, b);
-        let used: Vec<_> = slots[..n]
-            .iter()
-            .map(|&c| {
-                let c = &nodes[c];
-                // Interior children are patched when they are emitted.
-                let child = if c.count > 0 { c.index } else { 0 };
-                (c.min, c.max, child, c.count)
-            })
-            .collect();
-        out.push(Bvh8QNode::quantise(&used)?);
-        for (s, &c) in slots[..n].iter().enumerate().rev() {
-            if nodes[c].count == 0 {
-                work.push((c, Some((me, s))));
-            }
+        let (node, interior, ni) = wide8(nodes, b)?;
+        out.push(node);
+        // Reversed, so that the first interior child is emitted next.
+        for &(c, s) in interior[..ni].iter().rev() {
+            work.push((c, Some((me, s))));
         }
     }
     Some(out)

@@ -353,7 +353,7 @@ fn pow2(e: i8) -> f32 {
 }
 
 /// An axis' origin, exponent and `(q_min, q_max)` per box.
-type QuantisedAxis = (f32, i8, Vec<(u8, u8)>);
+type QuantisedAxis = (f32, i8, [(u8, u8); 8]);
 
 /// One axis of a quantised node: the origin (the smallest min plane), the
 /// smallest exponent whose 255 steps reach the largest max plane, and for
@@ -361,28 +361,57 @@ type QuantisedAxis = (f32, i8, Vec<(u8, u8)>);
 /// decoding to `>= max` (decoding, `origin + q * 2^e`, is monotonic in `q`).
 /// `None` when a plane is not finite or a box is inverted.
 fn quantise_axis(boxes: &[(f32, f32)]) -> Option<QuantisedAxis> {
+    if boxes.len() > 8 {
+        return None;
+    }
     let lo = boxes.iter().map(|b| b.0).fold(f32::INFINITY, f32::min);
     let hi = boxes.iter().map(|b| b.1).fold(f32::NEG_INFINITY, f32::max);
     if !lo.is_finite() || !hi.is_finite() || lo > hi {
         return None;
     }
     let dec = |e: i8, q: u8| lo + q as f32 * pow2(e);
-    let e = BVH4Q_EXP.clone().find(|&e| dec(e, 255) >= hi)?;
-    let s = pow2(e);
-    let mut out = Vec::with_capacity(boxes.len());
-    for &(bmin, bmax) in boxes {
+    // `dec(e, 255)` is nondecreasing in `e` (a sum with a growing term,
+    // rounded monotonically), so the smallest `e` that reaches `hi` is found
+    // by bisection: the same answer as a linear scan, in 8 steps instead of
+    // up to 246.
+    let (mut a, mut b) = (*BVH4Q_EXP.start() as i32, *BVH4Q_EXP.end() as i32);
+    if dec(b as i8, 255) < hi {
+        return None;
+    }
+    while a < b {
+        let m = (a + b).div_euclid(2);
+        if dec(m as i8, 255) >= hi {
+            b = m;
+        } else {
+            a = m + 1;
+        }
+    }
+    let e = a as i8;
+    // 2^-e: e is at least -126, so this is at most 2^126, finite.
+    let inv_s = f32::from_bits(((127 - e as i32) as u32) << 23);
+    let mut out = [(0u8, 0u8); 8];
+    for (&(bmin, bmax), slot) in boxes.iter().zip(&mut out) {
         // Inverted (or NaN, which `lo`/`hi` let through) boxes.
         if bmin.partial_cmp(&bmax).is_none_or(|o| o.is_gt()) {
             return None;
         }
-        let mut qmin = ((bmin - lo) / s).floor().clamp(0.0, 255.0) as u8;
+        // First guesses, corrected by the loops below (so any guess gives
+        // the same answer): the steps from `lo`, by a multiplication with
+        // the exact reciprocal of the power of two, truncated (`as`
+        // saturates, and the differences are not negative) and rounded up.
+        let steps = |x: f32| ((x - lo) * inv_s).clamp(0.0, 255.0);
+        let mut qmin = steps(bmin) as u8;
         while qmin > 0 && dec(e, qmin) > bmin {
             qmin -= 1;
         }
         while qmin < 255 && dec(e, qmin + 1) <= bmin {
             qmin += 1;
         }
-        let mut qmax = ((bmax - lo) / s).ceil().clamp(0.0, 255.0) as u8;
+        let f = steps(bmax);
+        let mut qmax = f as u8;
+        if (qmax as f32) < f {
+            qmax += 1;
+        }
         while qmax < 255 && dec(e, qmax) < bmax {
             qmax += 1;
         }
@@ -392,7 +421,7 @@ fn quantise_axis(boxes: &[(f32, f32)]) -> Option<QuantisedAxis> {
         if dec(e, qmin) > bmin || dec(e, qmax) < bmax {
             return None;
         }
-        out.push((qmin, qmax));
+        *slot = (qmin, qmax);
     }
     Some((lo, e, out))
 }
@@ -493,11 +522,14 @@ impl Bvh8QNode {
             out.count[i] = count as u16;
         }
         for a in 0..3 {
-            let boxes: Vec<(f32, f32)> = slots.iter().map(|s| (s.0[a], s.1[a])).collect();
-            let (origin, e, qs) = quantise_axis(&boxes)?;
+            let mut boxes = [(0.0f32, 0.0f32); 8];
+            for (b, s) in boxes.iter_mut().zip(slots) {
+                *b = (s.0[a], s.1[a]);
+            }
+            let (origin, e, qs) = quantise_axis(&boxes[..slots.len()])?;
             out.origin[a] = origin;
             out.exp[a] = e;
-            for (i, (qmin, qmax)) in qs.into_iter().enumerate() {
+            for (i, &(qmin, qmax)) in qs[..slots.len()].iter().enumerate() {
                 out.q[8 * a + i] = qmin;
                 out.q[24 + 8 * a + i] = qmax;
             }
@@ -520,4 +552,31 @@ pub struct EmitterTri {
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct Texel {
     pub rgba: [f32; 4],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bisection in `quantise_axis` picks the exponent a linear scan
+    /// of [`BVH4Q_EXP`] would, at every scale.
+    #[test]
+    fn quantise_axis_exponent_is_the_smallest_that_reaches() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for k in 0..20_000 {
+            let scale = [1e-30f32, 1e-6, 1.0, 3.0, 1e6, 1e30][k % 6];
+            let lo = (next() - 0.5) * scale;
+            let w = next() * scale * if k % 7 == 0 { 0.0 } else { 1.0 };
+            let boxes = [(lo, lo + w), (lo + w * 0.25, lo + w * 0.5)];
+            let linear = BVH4Q_EXP.clone().find(|&e| lo + 255.0 * pow2(e) >= lo + w);
+            let got = quantise_axis(&boxes).map(|(_, e, _)| e);
+            assert_eq!(got, linear, "{boxes:?}");
+        }
+    }
 }

@@ -136,7 +136,11 @@ mod tests {
     fn the_narrowest_variant_is_picked() {
         let f = |fs: &[FeatureSet]| fs.iter().fold(FeatureSet::EMPTY, |a, b| a | *b);
         assert_eq!(
-            pick(f(&[FeatureSet::DIFFUSE, FeatureSet::POINT_LIGHT, FeatureSet::BVH])),
+            pick(f(&[
+                FeatureSet::DIFFUSE,
+                FeatureSet::POINT_LIGHT,
+                FeatureSet::BVH
+            ])),
             VariantId::DiffuseDelta
         );
         assert_eq!(
@@ -144,7 +148,11 @@ mod tests {
             VariantId::Diffuse
         );
         assert_eq!(
-            pick(f(&[FeatureSet::PHONG, FeatureSet::SUM, FeatureSet::SPOT_LIGHT])),
+            pick(f(&[
+                FeatureSet::PHONG,
+                FeatureSet::SUM,
+                FeatureSet::SPOT_LIGHT
+            ])),
             VariantId::Glossy
         );
         assert_eq!(

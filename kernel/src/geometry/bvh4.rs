@@ -742,6 +742,25 @@ fn closest<B: ChildBoxes, N: WideNode>(
     }
 }
 
+/// Whether one of the `count` triangles from `first` is hit within `t_max`.
+#[inline(always)]
+fn any_in_leaf<N: WideNode>(
+    bvh: &Wide4Intersector<N>,
+    sheared: &ShearedRay,
+    t_max: f32,
+    (first, count): (u32, u32),
+) -> bool {
+    let first = first as usize;
+    bvh.triangles[first..first + count as usize]
+        .iter()
+        .any(|tri| test_triangle(sheared, t_max, tri).is_some())
+}
+
+/// Any hit: no ordering (the answer is a yes or no, whatever is found
+/// first), and software-pipelined leaves. The leaves a node's child test
+/// enters are prefetched and tested only after the *next* node's child
+/// test, so that the misses on their triangles overlap the miss on that
+/// node instead of following it.
 #[inline(always)]
 fn any<B: ChildBoxes, N: WideNode>(bvh: &Wide4Intersector<N>, ray: &Ray, t_max: f32) -> bool {
     let nodes = bvh.nodes;
@@ -756,32 +775,26 @@ fn any<B: ChildBoxes, N: WideNode>(bvh: &Wide4Intersector<N>, ray: &Ray, t_max: 
     let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
     let mut sp = 0usize;
     let mut cur = 0u32;
+    // Leaves found by the previous node's child test, not yet tested.
+    let mut pending = [(0u32, 0u32); 8];
+    let mut np = 0usize;
     loop {
         let node = &nodes[cur as usize];
         let (mut mask, _) = node.test::<B>(&slab, cull);
-        let mut m = mask;
-        while m != 0 {
-            let s = m.trailing_zeros() as usize;
-            m &= m - 1;
-            if !node.is_empty(s) {
-                prefetch_child(bvh, node.child(s), node.count(s));
-            }
-        }
+        let mut leaves = [(0u32, 0u32); 8];
+        let mut nl = 0usize;
         while mask != 0 {
             let s = mask.trailing_zeros() as usize;
             mask &= mask - 1;
+            if node.is_empty(s) {
+                continue;
+            }
             let (child, count) = (node.child(s), node.count(s));
+            prefetch_child(bvh, child, count);
             if count > 0 {
-                // Leaves at once: a shadow ray stops at its first hit.
-                let first = child as usize;
-                let tris = &bvh.triangles[first..first + count as usize];
-                if tris
-                    .iter()
-                    .any(|tri| test_triangle(&sheared, t_max, tri).is_some())
-                {
-                    return true;
-                }
-            } else if !node.is_empty(s) {
+                leaves[nl] = (child, count);
+                nl += 1;
+            } else {
                 if sp == STACK {
                     return bvh.linear().any_hit(ray, t_max);
                 }
@@ -789,8 +802,17 @@ fn any<B: ChildBoxes, N: WideNode>(bvh: &Wide4Intersector<N>, ray: &Ray, t_max: 
                 sp += 1;
             }
         }
+        for &leaf in &pending[..np] {
+            if any_in_leaf(bvh, &sheared, t_max, leaf) {
+                return true;
+            }
+        }
+        pending = leaves;
+        np = nl;
         if sp == 0 {
-            return false;
+            return pending[..np]
+                .iter()
+                .any(|&leaf| any_in_leaf(bvh, &sheared, t_max, leaf));
         }
         sp -= 1;
         // Safety: every entry below the top of the stack was written.
