@@ -10,7 +10,8 @@
 //!   triangles sort them along that axis and price every split instead.
 //! - **Leaves**: a node becomes a leaf when it holds one triangle, or when it
 //!   holds at most [`MAX_LEAF`] and the SAH says no split pays (with the
-//!   traversal step priced at 3 triangle tests, leaves mostly hold 2 to 6
+//!   traversal step priced at 3 triangle tests (1 in scenes of up to
+//!   [`SMALL_SCENE`] triangles, which stay in cache), leaves mostly hold 2 to 6
 //!   triangles: a node costs a dependent cache miss, which the kernel's
 //!   prefetching hides for leaf triangles but not for the next node; 7 or
 //!   8 where the triangles' boxes overlap so much that no split helps).
@@ -57,6 +58,26 @@ pub const SWEEP_MAX: usize = 16;
 /// the 1M-triangle grid of `bench/trace-1m.sh` trace about 15% faster: far
 /// fewer nodes (102k instead of 284k 4-wide nodes) for leaves of 4 to 6.
 pub const TRAVERSAL_COST: f32 = 3.0;
+/// SAH cost of visiting an interior node in a scene of at most
+/// [`SMALL_SCENE`] triangles, whose nodes and triangles stay in cache: a
+/// node costs about one triangle test there, and the smaller leaves pay
+/// (the Cornell box, 32 triangles: 17 leaves of up to 2 instead of 7 of up
+/// to 8 in one 8-wide node; its path-traced render 30% faster). Between
+/// 32 and 1M triangles only these two ends were measured.
+pub const SMALL_TRAVERSAL_COST: f32 = 1.0;
+/// Scenes of up to this many triangles use [`SMALL_TRAVERSAL_COST`]
+/// (their triangles take at most 144 KiB).
+pub const SMALL_SCENE: usize = 4096;
+
+/// The SAH traversal cost for a scene of `n` triangles.
+pub fn traversal_cost(n: usize) -> f32 {
+    if n <= SMALL_SCENE {
+        SMALL_TRAVERSAL_COST
+    } else {
+        TRAVERSAL_COST
+    }
+}
+
 /// SAH cost of testing one triangle.
 pub const INTERSECTION_COST: f32 = 1.0;
 /// Nodes with more triangles than this build their children in parallel.
@@ -350,17 +371,17 @@ fn median_split(prims: &mut [Prim], axis: usize) -> Split {
 
 /// Whether the best split (of SAH cost `cost`, the area-weighted triangle
 /// counts of its sides) beats making `prims` a leaf.
-fn worth_splitting(n: usize, bounds: &Bounds, cost: f32) -> bool {
+fn worth_splitting(n: usize, bounds: &Bounds, cost: f32, tc: f32) -> bool {
     // Both costs scaled by the node's area: no division.
     let area = bounds.b.half_area();
-    let split_cost = TRAVERSAL_COST * area + INTERSECTION_COST * cost;
+    let split_cost = tc * area + INTERSECTION_COST * cost;
     let leaf_cost = INTERSECTION_COST * n as f32 * area;
     n > MAX_LEAF || split_cost < leaf_cost
 }
 
 /// Small nodes: every split between centroids sorted along `axis` (exact
 /// SAH, cheaper than setting up bins).
-fn sweep_split(prims: &mut [Prim], bounds: &Bounds, axis: usize) -> Option<Split> {
+fn sweep_split(prims: &mut [Prim], bounds: &Bounds, axis: usize, tc: f32) -> Option<Split> {
     let n = prims.len();
     debug_assert!((2..=SWEEP_MAX).contains(&n));
     prims.sort_unstable_by(by_centroid(axis));
@@ -384,7 +405,7 @@ fn sweep_split(prims: &mut [Prim], bounds: &Bounds, axis: usize) -> Option<Split
         // Only non-finite costs: cut in the middle.
         return (n > MAX_LEAF).then(|| split_at(prims, n / 2));
     }
-    worth_splitting(n, bounds, cost).then(|| split_at(prims, k))
+    worth_splitting(n, bounds, cost, tc).then(|| split_at(prims, k))
 }
 
 /// Larger nodes: `B` bins along `axis`.
@@ -446,7 +467,7 @@ fn binned_split<const B: usize>(prims: &mut [Prim], bounds: &Bounds, axis: usize
 
 /// Decides whether the node over `prims` is a leaf (`None`) or how it
 /// splits (reordering `prims`).
-fn split(prims: &mut [Prim], bounds: &Bounds, depth: u32) -> Option<Split> {
+fn split(prims: &mut [Prim], bounds: &Bounds, depth: u32, tc: f32) -> Option<Split> {
     let n = prims.len();
     if n <= 1 {
         return None;
@@ -461,7 +482,7 @@ fn split(prims: &mut [Prim], bounds: &Bounds, depth: u32) -> Option<Split> {
         return (n > MAX_LEAF).then(|| median_split(prims, axis));
     }
     if n <= SWEEP_MAX {
-        return sweep_split(prims, bounds, axis);
+        return sweep_split(prims, bounds, axis, tc);
     }
     // More than MAX_LEAF triangles: always split.
     Some(if n <= 256 {
@@ -482,18 +503,25 @@ fn node(b: &Aabb, index: u32, count: u32) -> BvhNode {
 
 /// Builds the subtree over `prims` (at `offset` in leaf order) into `out`;
 /// interior `index` values are positions in `out`.
-fn build_seq(prims: &mut [Prim], offset: u32, bounds: &Bounds, depth: u32, out: &mut Vec<BvhNode>) {
+fn build_seq(
+    prims: &mut [Prim],
+    offset: u32,
+    bounds: &Bounds,
+    depth: u32,
+    tc: f32,
+    out: &mut Vec<BvhNode>,
+) {
     let me = out.len();
     out.push(node(&bounds.b, offset, prims.len() as u32));
-    match split(prims, bounds, depth) {
+    match split(prims, bounds, depth, tc) {
         // A leaf lists its triangles in bake order.
         None => prims.sort_unstable_by_key(|p| p.idx),
         Some(s) => {
             let (l, r) = prims.split_at_mut(s.mid);
-            build_seq(l, offset, &s.left, depth + 1, out);
+            build_seq(l, offset, &s.left, depth + 1, tc, out);
             out[me].index = out.len() as u32;
             out[me].count = 0;
-            build_seq(r, offset + s.mid as u32, &s.right, depth + 1, out);
+            build_seq(r, offset + s.mid as u32, &s.right, depth + 1, tc, out);
         }
     }
 }
@@ -515,19 +543,19 @@ impl Sub {
     }
 }
 
-fn build_par(prims: &mut [Prim], offset: u32, bounds: &Bounds, depth: u32) -> Sub {
+fn build_par(prims: &mut [Prim], offset: u32, bounds: &Bounds, depth: u32, tc: f32) -> Sub {
     if prims.len() <= JOIN_MIN {
         let mut out = Vec::with_capacity(prims.len());
-        build_seq(prims, offset, bounds, depth, &mut out);
+        build_seq(prims, offset, bounds, depth, tc, &mut out);
         return Sub::Chunk(out);
     }
     // More than MAX_LEAF triangles: `split` always splits.
-    let s = split(prims, bounds, depth).expect("a large node always splits");
+    let s = split(prims, bounds, depth, tc).expect("a large node always splits");
     let (l, r) = prims.split_at_mut(s.mid);
     let right_offset = offset + s.mid as u32;
     let (left, right) = rayon::join(
-        || build_par(l, offset, &s.left, depth + 1),
-        || build_par(r, right_offset, &s.right, depth + 1),
+        || build_par(l, offset, &s.left, depth + 1, tc),
+        || build_par(r, right_offset, &s.right, depth + 1, tc),
     );
     let len = 1 + left.len() + right.len();
     Sub::Node(node(&bounds.b, 0, 0), Box::new(left), Box::new(right), len)
@@ -584,7 +612,8 @@ pub fn build(triangles: &[Triangle]) -> Bvh {
     let mut nodes = Vec::new();
     if !prims.is_empty() {
         let bounds = Bounds::of(&prims);
-        let tree = build_par(&mut prims, 0, &bounds, 0);
+        let tc = traversal_cost(prims.len());
+        let tree = build_par(&mut prims, 0, &bounds, 0, tc);
         nodes = vec![BvhNode::zeroed(); tree.len()];
         flatten(tree, &mut nodes, 0);
     }
