@@ -12,7 +12,9 @@
 //! visited near to far, and each is prefetched (a node's cache lines or
 //! its leaf's triangles) as soon as the child test has found it: traversal
 //! waits on memory, and this overlaps the misses of the siblings visited
-//! later with the work on the first.
+//! later with the work on the first. Any-hit queries do not order the
+//! children and test a node's leaves only after the next node's child
+//! test, so that their triangle misses overlap that node's miss.
 //!
 //! The child test has three implementations giving bit-identical results
 //! (same operations in the same order, `max`/`min` with the same NaN rule):
