@@ -113,10 +113,14 @@ pub fn collapse8(nodes: &[BvhNode]) -> Option<Vec<Bvh8QNode>> {
 /// `8^PAR_DEPTH` tasks).
 const PAR_DEPTH: u32 = 2;
 
+/// The binary nodes of a wide node's interior children with their slots
+/// (the first `.1` entries are used).
+type Interior8 = ([(usize, usize); 8], usize);
+
 /// The wide node made from binary node `b`: its slots (interior children
 /// pointing at 0, patched by the caller) and the binary nodes of its
 /// interior children, in slot order with their slots.
-fn wide8(nodes: &[BvhNode], b: usize) -> Option<(Bvh8QNode, [(usize, usize); 8], usize)> {
+fn wide8(nodes: &[BvhNode], b: usize) -> Option<(Bvh8QNode, Interior8)> {
     let (slots, n) = gather::<8>(nodes, b);
     let mut used = [([0.0f32; 3], [0.0f32; 3], 0u32, 0u32); 8];
     let mut interior = [(0usize, 0usize); 8];
@@ -131,14 +135,14 @@ fn wide8(nodes: &[BvhNode], b: usize) -> Option<(Bvh8QNode, [(usize, usize); 8],
             ni += 1;
         }
     }
-    Some((Bvh8QNode::quantise(&used[..n])?, interior, ni))
+    Some((Bvh8QNode::quantise(&used[..n])?, (interior, ni)))
 }
 
 fn collapse8_par(nodes: &[BvhNode], b: usize, depth: u32) -> Option<Vec<Bvh8QNode>> {
     if depth >= PAR_DEPTH {
         return collapse8_seq(nodes, b);
     }
-    let (root, interior, ni) = wide8(nodes, b)?;
+    let (root, (interior, ni)) = wide8(nodes, b)?;
     let subs: Vec<Option<Vec<Bvh8QNode>>> = interior[..ni]
         .par_iter()
         .map(|&(c, _)| collapse8_par(nodes, c, depth + 1))
@@ -171,7 +175,7 @@ fn collapse8_seq(nodes: &[BvhNode], b: usize) -> Option<Vec<Bvh8QNode>> {
         if let Some((p, s)) = parent {
             out[p].child[s] = me as u32;
         }
-        let (node, interior, ni) = wide8(nodes, b)?;
+        let (node, (interior, ni)) = wide8(nodes, b)?;
         out.push(node);
         // Reversed, so that the first interior child is emitted next.
         for &(c, s) in interior[..ni].iter().rev() {
