@@ -789,9 +789,13 @@ fn compare(name: &str, bvh: &scenec::Output, lin: &scenec::Output, n: usize) -> 
             let accel = Accel::new(&binary);
             assert_eq!(accel.name(), "bvh", "{name}");
             traversals.push(("binary".to_string(), accel));
-            let linear = LinearIntersector { triangles: tri };
+            let linear = LinearIntersector {
+                triangles: tri,
+                order: &[],
+            };
             let original = LinearIntersector {
                 triangles: l.triangles,
+                order: &[],
             };
             let mut rng = Rng(0x5eed ^ tri.len() as u64);
             let mut hits = 0;

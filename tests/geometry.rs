@@ -280,6 +280,9 @@ struct Isect<'a> {
     name: String,
     q: Box<dyn Intersector + 'a>,
     tris: &'a [Triangle],
+    /// Breaks ties by document order (a blob's `Accel`): two of these must
+    /// pick the same triangle even when two are hit at the same t.
+    doc_order: bool,
 }
 
 impl Isect<'_> {
@@ -297,6 +300,7 @@ fn isects<'a>(lin: &'a Blob<'a>, bvh: &'a Blob<'a>, own: &'a TestBvh) -> Vec<Ise
         name: "linear".into(),
         q: Box::new(a),
         tris: lin.triangles,
+        doc_order: true,
     }];
     let b = Accel::new(bvh);
     if b.name() != "linear" {
@@ -304,6 +308,7 @@ fn isects<'a>(lin: &'a Blob<'a>, bvh: &'a Blob<'a>, own: &'a TestBvh) -> Vec<Ise
             name: format!("{} (compiled)", b.name()),
             q: Box::new(b),
             tris: bvh.triangles,
+            doc_order: true,
         });
     }
     v.push(Isect {
@@ -311,8 +316,10 @@ fn isects<'a>(lin: &'a Blob<'a>, bvh: &'a Blob<'a>, own: &'a TestBvh) -> Vec<Ise
         q: Box::new(BvhIntersector {
             triangles: &own.tris,
             nodes: &own.nodes,
+            order: &[],
         }),
         tris: &own.tris,
+        doc_order: false,
     });
     v
 }
@@ -1140,6 +1147,7 @@ fn hand_blob(
         TriInfo {
             material: 0,
             light: NO_LIGHT,
+            source: 0,
         };
         tris.len()
     ];
@@ -1215,10 +1223,14 @@ fn exactly_zero_area(t: &Triangle) -> bool {
 fn degenerate_triangles_are_harmless_and_duplicates_resolve_to_the_lowest_index() {
     let soup = degenerate_soup();
     let own = test_bvh(&soup, 1);
-    let linear = LinearIntersector { triangles: &soup };
+    let linear = LinearIntersector {
+        triangles: &soup,
+        order: &[],
+    };
     let bvh = BvhIntersector {
         triangles: &own.tris,
         nodes: &own.nodes,
+        order: &[],
     };
     let all: [(&str, &dyn Intersector, &[Triangle]); 2] =
         [("linear", &linear, &soup), ("bvh", &bvh, &own.tris)];
@@ -1339,8 +1351,10 @@ fn degenerate_triangles_render_finite() {
 // ---------------------------------------------------------------------------
 
 /// The closest hits of `a` (the reference) and `b` agree: the same t bit for
-/// bit, and the same triangle (by vertices: a BVH may reorder them) unless
-/// two triangles tie at that t; any-hit agrees too (SEMANTICS §10).
+/// bit, and the same triangle (by vertices: a BVH may reorder them); when
+/// two triangles tie at that t, intersectors that break ties by document
+/// order must still agree, others may pick either; any-hit agrees too
+/// (SEMANTICS §10).
 fn same_hit(ray: &Ray, t_max: f32, a: &Isect, b: &Isect) -> Result<(), String> {
     let (ha, hb) = (a.q.closest_hit(ray, t_max), b.q.closest_hit(ray, t_max));
     for (is, h) in [(a, ha), (b, hb)] {
@@ -1366,6 +1380,11 @@ fn same_hit(ray: &Ray, t_max: f32, a: &Isect, b: &Isect) -> Result<(), String> {
                 } else {
                     Err(format!("barycentrics {:?} vs {:?}", ha.b, hb.b))
                 }
+            } else if a.doc_order && b.doc_order {
+                Err(format!(
+                    "{} and {} break a tie at t {} differently ({va:?} / {vb:?}) for {ray:?}: both must take the triangle first in document order",
+                    a.name, b.name, ha.t
+                ))
             } else {
                 // A tie: the other triangle is hit at exactly that t.
                 let tb = intersect_triangle(ray, t_max, vb[0], vb[1], vb[2]).map(|h| h.t.to_bits());
@@ -1508,8 +1527,9 @@ mod agree {
                 let all = isects(lin, bvh, &own);
                 let relinear = Isect {
                     name: "linear over the bvh blob's order".into(),
-                    q: Box::new(LinearIntersector { triangles: bvh.triangles }),
+                    q: Box::new(LinearIntersector { triangles: bvh.triangles, order: &[] }),
                     tris: bvh.triangles,
+                    doc_order: false,
                 };
                 for &(o, kind, k, d, t_max) in &rays {
                     let o = world(o);

@@ -51,7 +51,7 @@ pub fn emit(ir: &Ir, baked: &Baked, images: &Images, diags: &mut Diagnostics) ->
     };
     let mut tri_info = Vec::with_capacity(baked.keys.len());
     let mut last: Option<(MatKey, u32)> = None;
-    for &(key, light) in &baked.keys {
+    for (source, &(key, light)) in (0u32..).zip(&baked.keys) {
         let m = match last {
             Some((k, m)) if k == key => m,
             _ => {
@@ -60,7 +60,11 @@ pub fn emit(ir: &Ir, baked: &Baked, images: &Images, diags: &mut Diagnostics) ->
                 m
             }
         };
-        tri_info.push(TriInfo { material: m, light });
+        tri_info.push(TriInfo {
+            material: m,
+            light,
+            source,
+        });
     }
     let (lights, emitter_tris) = lights(ir, baked, &tri_info, e.diags);
     Emitted {

@@ -347,6 +347,12 @@ impl<'a> Blob<'a> {
                     m.materials.len()
                 )));
             }
+            if t.source as usize >= n {
+                return Err(invalid(format!(
+                    "triangle {i} has document position {} of {n}",
+                    t.source
+                )));
+            }
             if t.light != NO_LIGHT && t.light as usize >= m.lights.len() {
                 return Err(invalid(format!(
                     "triangle {i} names light {} of {}",

@@ -9,7 +9,7 @@ use bytemuck::{Pod, Zeroable};
 /// The first eight bytes of every blob.
 pub const MAGIC: [u8; 8] = *b"KILNBLOB";
 /// The blob format version. Any layout change bumps it.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 /// Written as a native `u32`; reads back as this value only on little-endian hosts.
 pub const ENDIAN_MARKER: u32 = 0x0102_0304;
 /// Alignment of every section's offset, in bytes.
@@ -178,6 +178,11 @@ pub struct TriInfo {
     pub material: u32,
     /// Index into `Manifest::lights`, or [`NO_LIGHT`].
     pub light: u32,
+    /// The triangle's place in the scene's document order (before the BVH
+    /// reorders triangles into leaf order): the key that breaks ties
+    /// between equally close hits, so that every intersector, over any
+    /// blob of the same scene, returns the same triangle (SEMANTICS §10).
+    pub source: u32,
 }
 
 /// A BVH node (binary, depth-first). Interior nodes: `count == 0`, the left

@@ -193,6 +193,7 @@ fn run(bencher: Bencher, scene: &Scene, variant: &str, query: Query) {
             let bvh = BvhIntersector {
                 triangles,
                 nodes: scene.bvh2.get::<BvhNode>(),
+                order: &[],
             };
             return time(bencher, &bvh, rays, query);
         }

@@ -76,7 +76,12 @@ impl SceneBuilder {
             uv: [[0.0; 2]; 3],
             flags: 0,
         });
-        self.info.push(TriInfo { material, light });
+        let source = self.info.len() as u32;
+        self.info.push(TriInfo {
+            material,
+            light,
+            source,
+        });
         self.triangles.len() as u32 - 1
     }
 

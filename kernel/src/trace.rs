@@ -360,6 +360,7 @@ mod tests {
         ];
         let lin = LinearIntersector {
             triangles: blob.triangles,
+            order: blob.tri_info,
         };
         for threads in [1, 2, 3] {
             let c = trace(&accel, &rays, Query::Closest, Some(threads)).unwrap();

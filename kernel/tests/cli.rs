@@ -30,6 +30,7 @@ fn blob(dir: &Path, renderer: Renderer) -> PathBuf {
     let info = [TriInfo {
         material: 0,
         light: NO_LIGHT,
+        source: 0,
     }; 2];
     let manifest = Manifest {
         source: "quad.xml".into(),

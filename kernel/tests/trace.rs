@@ -52,6 +52,7 @@ fn blob(dir: &Path, bvh: bool) -> PathBuf {
         TriInfo {
             material: 0,
             light: NO_LIGHT,
+            source: 0,
         };
         n
     ];

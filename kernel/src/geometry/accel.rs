@@ -4,15 +4,16 @@
 //! the compiler's binary BVH (depth-first nodes: the left child follows its
 //! parent, `index` is the right child; leaves hold `count` triangles from
 //! `index`). Both return the same closest hit: the smallest `t`, ties broken
-//! by the lowest triangle index. [`Accel`] picks one from the blob (the
-//! quantised 4-wide [`Bvh4QIntersector`] when there is a `bvh4q-nodes`
-//! section, else the 4-wide [`Bvh4Intersector`] on `bvh4-nodes`); the
-//! renderers are generic over [`Intersector`].
+//! by document order ([`wins_tie`]: the tri-info `source` of the blob, which
+//! the BVH's leaf order does not change, then the blob index). [`Accel`]
+//! picks one from the blob (the quantised 8-wide [`Bvh8QIntersector`] when
+//! there is a `bvh8q-nodes` section, else a 4-wide or binary BVH, else
+//! linear); the renderers are generic over [`Intersector`].
 
 use super::bvh4::{Bvh4Intersector, Bvh4QIntersector, Bvh8QIntersector};
 use super::triangle::{intersect_sheared, ShearedRay, TriHit};
 use super::{gamma, Ray};
-use formats::{BvhNode, Triangle};
+use formats::{BvhNode, TriInfo, Triangle};
 use glam::Vec3;
 
 /// The closest intersection found along a ray.
@@ -27,12 +28,24 @@ pub struct Hit {
 
 /// Something that can answer ray queries over the scene's triangles.
 pub trait Intersector: Sync {
-    /// The closest hit with `t` in `(0, t_max]`, ties broken by the lowest
-    /// triangle index.
+    /// The closest hit with `t` in `(0, t_max]`, ties broken by document
+    /// order ([`wins_tie`]).
     fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit>;
     /// Whether anything is hit with `t` in `(0, t_max]` (shadow rays); stops
     /// at the first hit.
     fn any_hit(&self, ray: &Ray, t_max: f32) -> bool;
+}
+
+/// Whether hit triangle `a` wins a tie (equal `t`) against `b`: the one
+/// earlier in document order (`order[i].source`, SEMANTICS §10), then the
+/// lower blob index. An empty `order` (a blob-free test intersector) leaves
+/// the blob index alone.
+#[inline]
+pub(crate) fn wins_tie(order: &[TriInfo], a: u32, b: u32) -> bool {
+    match (order.get(a as usize), order.get(b as usize)) {
+        (Some(x), Some(y)) if x.source != y.source => x.source < y.source,
+        _ => a < b,
+    }
 }
 
 #[inline]
@@ -54,6 +67,9 @@ fn test(ray: &ShearedRay, t_max: f32, tri: &Triangle) -> Option<TriHit> {
 #[derive(Clone, Copy, Debug)]
 pub struct LinearIntersector<'a> {
     pub triangles: &'a [Triangle],
+    /// The blob's tri-info records, for the tie rule ([`wins_tie`]); empty
+    /// for blob order.
+    pub order: &'a [TriInfo],
 }
 
 impl Intersector for LinearIntersector<'_> {
@@ -64,7 +80,9 @@ impl Intersector for LinearIntersector<'_> {
         for (i, tri) in self.triangles.iter().enumerate() {
             if let Some(h) = test(&sheared, limit, tri) {
                 // Strictly closer only: an equal t keeps the lower index.
-                if best.is_none_or(|b| h.t < b.t) {
+                if best.is_none_or(|b| {
+                    h.t < b.t || (h.t == b.t && wins_tie(self.order, i as u32, b.tri))
+                }) {
                     best = Some(Hit {
                         t: h.t,
                         b: h.b,
@@ -96,6 +114,8 @@ const STACK: usize = 64;
 pub struct BvhIntersector<'a> {
     pub triangles: &'a [Triangle],
     pub nodes: &'a [BvhNode],
+    /// As [`LinearIntersector::order`].
+    pub order: &'a [TriInfo],
 }
 
 /// A ray prepared for slab tests.
@@ -144,6 +164,7 @@ impl BvhIntersector<'_> {
     fn linear(&self) -> LinearIntersector<'_> {
         LinearIntersector {
             triangles: self.triangles,
+            order: self.order,
         }
     }
 }
@@ -168,8 +189,9 @@ impl Intersector for BvhIntersector<'_> {
                 let first = node.index as usize;
                 for i in first..first + node.count as usize {
                     if let Some(h) = test(&sheared, limit, &self.triangles[i]) {
-                        let better =
-                            best.is_none_or(|b| h.t < b.t || (h.t == b.t && (i as u32) < b.tri));
+                        let better = best.is_none_or(|b| {
+                            h.t < b.t || (h.t == b.t && wins_tie(self.order, i as u32, b.tri))
+                        });
                         if better {
                             best = Some(Hit {
                                 t: h.t,
@@ -271,19 +293,27 @@ impl<'a> Accel<'a> {
     /// 4-wide one, else the binary BVH, else the linear intersector.
     pub fn new(blob: &formats::Blob<'a>) -> Accel<'a> {
         if !blob.bvh8q_nodes.is_empty() {
-            Accel::Bvh8Q(Bvh8QIntersector::new(blob.triangles, blob.bvh8q_nodes))
+            Accel::Bvh8Q(
+                Bvh8QIntersector::new(blob.triangles, blob.bvh8q_nodes).with_order(blob.tri_info),
+            )
         } else if !blob.bvh4q_nodes.is_empty() {
-            Accel::Bvh4Q(Bvh4QIntersector::new(blob.triangles, blob.bvh4q_nodes))
+            Accel::Bvh4Q(
+                Bvh4QIntersector::new(blob.triangles, blob.bvh4q_nodes).with_order(blob.tri_info),
+            )
         } else if !blob.bvh4_nodes.is_empty() {
-            Accel::Bvh4(Bvh4Intersector::new(blob.triangles, blob.bvh4_nodes))
+            Accel::Bvh4(
+                Bvh4Intersector::new(blob.triangles, blob.bvh4_nodes).with_order(blob.tri_info),
+            )
         } else if blob.bvh_nodes.is_empty() {
             Accel::Linear(LinearIntersector {
                 triangles: blob.triangles,
+                order: blob.tri_info,
             })
         } else {
             Accel::Bvh(BvhIntersector {
                 triangles: blob.triangles,
                 nodes: blob.bvh_nodes,
+                order: blob.tri_info,
             })
         }
     }
@@ -349,7 +379,10 @@ mod tests {
         };
         // Triangles 1 and 2 coincide; 0 is farther.
         let tris = [quad(-5.0), quad(-2.0), quad(-2.0)];
-        let lin = LinearIntersector { triangles: &tris };
+        let lin = LinearIntersector {
+            triangles: &tris,
+            order: &[],
+        };
         let ray = Ray::new(Vec3::ZERO, Vec3::NEG_Z);
         let h = lin.closest_hit(&ray, f32::INFINITY).unwrap();
         assert_eq!(h.tri, 1);
@@ -363,6 +396,7 @@ mod tests {
         let bvh = BvhIntersector {
             triangles: &reordered,
             nodes: &nodes,
+            order: &[],
         };
         assert_eq!(bvh.closest_hit(&ray, f32::INFINITY).unwrap().tri, 1);
     }
@@ -373,10 +407,14 @@ mod tests {
         let tris = random_soup(&mut rng, 300);
         let (tris, nodes) = build_bvh(&tris);
         assert!(nodes.len() > 1);
-        let lin = LinearIntersector { triangles: &tris };
+        let lin = LinearIntersector {
+            triangles: &tris,
+            order: &[],
+        };
         let bvh = BvhIntersector {
             triangles: &tris,
             nodes: &nodes,
+            order: &[],
         };
         let mut hits = 0;
         for _ in 0..3000 {
@@ -407,9 +445,13 @@ mod tests {
         let bvh = BvhIntersector {
             triangles: &tris,
             nodes: &nodes,
+            order: &[],
         };
         let ray = Ray::new(Vec3::new(0.0, 0.25, 1.0), Vec3::NEG_Z);
-        let lin = LinearIntersector { triangles: &tris };
+        let lin = LinearIntersector {
+            triangles: &tris,
+            order: &[],
+        };
         assert_eq!(
             bvh.closest_hit(&ray, f32::INFINITY),
             lin.closest_hit(&ray, f32::INFINITY)

@@ -23,13 +23,15 @@
 //! (VEX encoding) enabled, picked at run time by [`Simd::detect`].
 //!
 //! Results equal [`LinearIntersector`]'s: the smallest `t`, ties broken by
-//! the lowest triangle index. Because a nearer-first traversal can meet an
-//! equal-`t` triangle with a higher index first, the limit that culls boxes
-//! and triangles after a hit is loosened by a few ulps (`LOOSE`), so that a
-//! tied triangle with a lower index, in a box visited later, is still tested
-//! and then wins the `(t, index)` comparison.
+//! document order (`with_order`: the blob's tri-info `source`, so that a
+//! linear blob and a BVH blob of one scene agree), else by the lowest
+//! triangle index. Because a nearer-first traversal can meet an equal-`t`
+//! triangle that loses the tie first, the limit that culls boxes and
+//! triangles after a hit is loosened by a few ulps (`LOOSE`), so that a
+//! tied triangle that wins it, in a box visited later, is still tested and
+//! then wins the `(t, order)` comparison.
 
-use super::accel::{Hit, Intersector, LinearIntersector};
+use super::accel::{wins_tie, Hit, Intersector, LinearIntersector};
 use super::triangle::{intersect_sheared, ShearedRay, TriHit};
 use super::{gamma, Ray};
 use formats::{Bvh4Node, Bvh4QNode, Bvh8QNode, Triangle};
@@ -185,6 +187,8 @@ pub struct Wide4Intersector<'a, N: WideNode> {
     pub triangles: &'a [Triangle],
     pub nodes: &'a [N],
     simd: Simd,
+    /// Tie-break keys (empty: blob order), see [`Wide4Intersector::with_order`].
+    order: &'a [formats::TriInfo],
 }
 
 /// The traversal of `f32` 4-wide nodes.
@@ -203,6 +207,7 @@ impl<'a, N: WideNode> Wide4Intersector<'a, N> {
             triangles,
             nodes,
             simd: Simd::detect(),
+            order: &[],
         }
     }
 
@@ -216,6 +221,7 @@ impl<'a, N: WideNode> Wide4Intersector<'a, N> {
             triangles,
             nodes,
             simd,
+            order: &[],
         })
     }
 
@@ -227,7 +233,14 @@ impl<'a, N: WideNode> Wide4Intersector<'a, N> {
     fn linear(&self) -> LinearIntersector<'a> {
         LinearIntersector {
             triangles: self.triangles,
+            order: self.order,
         }
+    }
+
+    /// Breaks ties between equally close hits by document order, as the
+    /// blob's tri-info records give it ([`super::accel::wins_tie`]).
+    pub fn with_order(self, order: &'a [formats::TriInfo]) -> Self {
+        Wide4Intersector { order, ..self }
     }
 }
 
@@ -680,7 +693,9 @@ fn closest<B: ChildBoxes, N: WideNode>(
             let tris = &bvh.triangles[first..first + cur.count as usize];
             for (i, tri) in (first as u32..).zip(tris) {
                 if let Some(h) = test_triangle(&sheared, tri_limit, tri) {
-                    if best.is_none_or(|b| h.t < b.t || (h.t == b.t && i < b.tri)) {
+                    if best
+                        .is_none_or(|b| h.t < b.t || (h.t == b.t && wins_tie(bvh.order, i, b.tri)))
+                    {
                         best = Some(Hit {
                             t: h.t,
                             b: h.b,
@@ -919,7 +934,10 @@ mod tests {
     }
 
     fn agree_nodes<N: WideNode>(tris: &[Triangle], wide: &[N], rays: &[(Ray, f32)]) -> usize {
-        let lin = LinearIntersector { triangles: tris };
+        let lin = LinearIntersector {
+            triangles: tris,
+            order: &[],
+        };
         let mut hits = 0;
         for simd in all_simd() {
             let bvh = Wide4Intersector::with_simd(tris, wide, simd).unwrap();
@@ -1021,7 +1039,10 @@ mod tests {
             }
         }
         let (tris, nodes) = build_bvh(&tris);
-        let lin = LinearIntersector { triangles: &tris };
+        let lin = LinearIntersector {
+            triangles: &tris,
+            order: &[],
+        };
         let mut rays = vec![];
         let grid = [-0.5, 0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5];
         let dirs = [
@@ -1257,6 +1278,7 @@ mod tests {
         assert_eq!(accel.name(), "bvh4");
         let lin = LinearIntersector {
             triangles: blob.triangles,
+            order: blob.tri_info,
         };
         let mut rng = Rng::new(11, 12);
         for _ in 0..500 {
