@@ -1228,9 +1228,16 @@ fn chi2_area_light(lift: f32, x: f32, y: f32, seed: u64, wrong_choice: bool) {
     );
 }
 
-/// Close to the emitter: both triangles subtend a large solid angle.
+/// Close to the emitter: both triangles subtend a large solid angle (both
+/// sampled by solid angle).
 #[test]
 fn chi2_area_light_near() {
+    let scene = light_scene(0.0);
+    let o = glam::DVec3::new(0.6, -0.4, 0.0);
+    assert!(scene
+        .tris
+        .iter()
+        .all(|&t| crate::sampling::SphericalTriangle::new(t, o).use_spherical()));
     chi2_area_light(0.0, 0.6, -0.4, 40, false);
 }
 
@@ -1241,11 +1248,30 @@ fn area_light_chi2_sees_a_wrong_triangle_choice() {
 }
 
 /// Far below it (lifted by 58): the triangles subtend ~5e-4 and ~1.5e-4
-/// sr, on both sides of pbrt-v4's 3e-4 threshold between sampling by solid
-/// angle and by area, should the sampler use that rule.
+/// sr, both sampled by area.
 #[test]
 fn chi2_area_light_far() {
     chi2_area_light(58.0, 0.3, 0.2, 41, false);
+}
+
+/// Lifted by 1: the big triangle is sampled by solid angle, the small one
+/// by area (on both sides of `MIN_SPHERICAL_SAMPLE_AREA`), so one light
+/// mixes both strategies.
+#[test]
+fn chi2_area_light_straddling_the_switch() {
+    let scene = light_scene(1.0);
+    let o = glam::DVec3::new(0.3, 0.2, 0.0);
+    let uses: Vec<bool> = scene
+        .tris
+        .iter()
+        .map(|&t| crate::sampling::SphericalTriangle::new(t, o).use_spherical())
+        .collect();
+    assert_eq!(
+        uses,
+        [true, false],
+        "the scene no longer straddles the switch"
+    );
+    chi2_area_light(1.0, 0.3, 0.2, 43, false);
 }
 
 /// `sample_uniform_triangle` is uniform in area: chi-square over a 20 x 20

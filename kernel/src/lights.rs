@@ -10,8 +10,9 @@
 //!
 //! An area light picks one of its triangles by area (a CDF), then a point
 //! on it uniformly in the solid angle the triangle subtends (Arvo's
-//! spherical triangle sampling) when that solid angle is between 3e-4 and
-//! 6.22 sr, uniformly by area otherwise (pbrt-v4's rule): close, large
+//! spherical triangle sampling) when that solid angle is between 0.1 and
+//! 6.22 sr, uniformly by area otherwise (pbrt-v4 switches at 3e-4 sr; see
+//! `MIN_SPHERICAL_SAMPLE_AREA` for why 0.1): close, large
 //! emitters get far less noise. [`emitter_pdf`] gives the same density for
 //! a BSDF-sampled ray that meets the emitter, for MIS.
 //!

@@ -154,9 +154,14 @@ pub fn phong_lobe_pdf(sharpness: f32, cos_a: f32) -> f32 {
 }
 
 /// Below this solid angle (sr) a triangle is sampled by area, above it by
-/// solid angle (pbrt-v4's `MinSphericalSampleArea`): for tiny triangles the
-/// spherical construction loses precision and area sampling is as good.
-pub const MIN_SPHERICAL_SAMPLE_AREA: f64 = 3e-4;
+/// solid angle. pbrt-v4 switches at 3e-4 sr (`MinSphericalSampleArea`, where
+/// the spherical construction loses precision); we switch at 0.1 sr, where
+/// it stops paying for its cost: measured at equal time (relative MSE x
+/// seconds, docs/performance.md "Light sampling"), the Cornell box's lamp
+/// (0.05-0.3 sr from most points) is 13-16% more efficient with area
+/// sampling below 0.05-0.2 sr, and a large light close to a floor (0.3-2 sr)
+/// has the same error at 0.1 as at 3e-4 (2.8x less than by area alone).
+pub const MIN_SPHERICAL_SAMPLE_AREA: f64 = 0.1;
 /// Above this (almost a hemisphere) the spherical construction degenerates
 /// (pbrt-v4's `MaxSphericalSampleArea`); area sampling is used.
 pub const MAX_SPHERICAL_SAMPLE_AREA: f64 = 6.22;
