@@ -1237,7 +1237,12 @@ fn chi2_area_light_near() {
     assert!(scene
         .tris
         .iter()
-        .all(|&t| crate::sampling::SphericalTriangle::new(t, o).use_spherical()));
+        .all(|&t| crate::sampling::SphericalTriangle::for_sampling(
+            t,
+            (t[1] - t[0]).cross(t[2] - t[0]),
+            o
+        )
+        .is_some()));
     chi2_area_light(0.0, 0.6, -0.4, 40, false);
 }
 
@@ -1264,7 +1269,10 @@ fn chi2_area_light_straddling_the_switch() {
     let uses: Vec<bool> = scene
         .tris
         .iter()
-        .map(|&t| crate::sampling::SphericalTriangle::new(t, o).use_spherical())
+        .map(|&t| {
+            crate::sampling::SphericalTriangle::for_sampling(t, (t[1] - t[0]).cross(t[2] - t[0]), o)
+                .is_some()
+        })
         .collect();
     assert_eq!(
         uses,

@@ -58,15 +58,14 @@ pub struct LightSample {
 /// area ratio here, the sampler's own CDF differs from it by rounding only.
 pub fn emitter_pdf(v: [Vec3; 3], p: Vec3, light_area: f32, d: f32, cos_light: f32) -> Option<f32> {
     let dv = v.map(|x| x.as_dvec3());
-    let area = 0.5 * (dv[1] - dv[0]).cross(dv[2] - dv[0]).length();
+    let cross = (dv[1] - dv[0]).cross(dv[2] - dv[0]);
+    let area = 0.5 * cross.length();
     if cos_light <= 0.0 || area <= 0.0 || light_area <= 0.0 {
         return None;
     }
-    let sph = SphericalTriangle::new(dv, p.as_dvec3());
-    if sph.use_spherical() {
-        emitter_pdf_spherical(area, light_area, sph.omega)
-    } else {
-        area_solid_angle_pdf(light_area, d, cos_light)
+    match SphericalTriangle::for_sampling(dv, cross, p.as_dvec3()) {
+        Some(sph) => emitter_pdf_spherical(area, light_area, sph.omega),
+        None => area_solid_angle_pdf(light_area, d, cos_light),
     }
 }
 
@@ -203,11 +202,9 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
             }
             // By solid angle where the triangle subtends enough of it, else
             // by area (pbrt-v4's rule); `pdf` is in solid angle at q.
-            let sph = SphericalTriangle::new(dv, sp.p.as_dvec3());
-            let (bary, omega) = if sph.use_spherical() {
-                (sph.sample([u[1], u[2]])?, Some(sph.omega))
-            } else {
-                (sample_uniform_triangle([u[1], u[2]]), None)
+            let (bary, omega) = match SphericalTriangle::for_sampling(dv, cross, sp.p.as_dvec3()) {
+                Some(sph) => (sph.sample([u[1], u[2]])?, Some(sph.omega)),
+                None => (sample_uniform_triangle([u[1], u[2]]), None),
             };
             let (q, q_err) = hit_point(bary, v[0], v[1], v[2]);
             let (wi, d) = toward(sp.p, q)?;

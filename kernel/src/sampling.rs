@@ -195,9 +195,36 @@ impl SphericalTriangle {
 
     /// Whether light sampling draws this triangle by solid angle (rather
     /// than by area): its solid angle is in the range where the spherical
-    /// construction is accurate.
+    /// construction is accurate and pays for itself.
     pub fn use_spherical(&self) -> bool {
         (MIN_SPHERICAL_SAMPLE_AREA..=MAX_SPHERICAL_SAMPLE_AREA).contains(&self.omega)
+    }
+
+    /// The triangle `v` seen from `p` if light sampling draws it by solid
+    /// angle, `None` if by area: the rule both sides of MIS apply (any
+    /// deterministic rule keeps MIS unbiased; this one is about cost).
+    /// Triangles small against their distance (every edge under half the
+    /// distance to the centroid) are first judged by the small-triangle
+    /// estimate `area cos / d^2`, within a factor of about 2.5 of the true
+    /// solid angle there: below a quarter of the threshold they are sampled
+    /// by area without the exact formula's normalisations and `atan2`.
+    /// `cross` is `(v1 - v0) x (v2 - v0)`.
+    pub fn for_sampling(v: [DVec3; 3], cross: DVec3, p: DVec3) -> Option<SphericalTriangle> {
+        let to = (v[0] + v[1] + v[2]) / 3.0 - p;
+        let d2 = to.length_squared();
+        let max_edge2 = (v[1] - v[0])
+            .length_squared()
+            .max((v[2] - v[1]).length_squared())
+            .max((v[0] - v[2]).length_squared());
+        if 4.0 * max_edge2 < d2 {
+            // 0.5 |cross| |cos| / d^2 = 0.5 |cross . to| / d^3.
+            let estimate = 0.5 * cross.dot(to).abs() / (d2 * d2.sqrt());
+            if estimate < 0.25 * MIN_SPHERICAL_SAMPLE_AREA {
+                return None;
+            }
+        }
+        let s = SphericalTriangle::new(v, p);
+        s.use_spherical().then_some(s)
     }
 
     /// A point drawn uniformly in the solid angle (Arvo 1995, as pbrt-v4's
