@@ -326,9 +326,24 @@ $(table "$i")
 
 ## BVH build effort against trace time
 
-**Placeholder: measured separately** (another engineer adds this section:
-how the compiler's BVH build effort trades against trace time). No numbers
-here yet.
+**Not a knob yet.** The compiler has one BVH builder (binned SAH, 32 bins,
+exact sweep below 16 triangles, leaves of up to 8) and no option that
+trades build effort; what is measured is the build against the trace it
+buys, from `docs/performance.md` (same machine, same day):
+
+| scene | build (scenec `accel` phase) | trace without a BVH (`linear`) | trace with it |
+|---|---|---|---|
+| tori, 3842 triangles, 40x32, 8 spp (this page) | 1.7 ms | 0.98 s | 0.0054 s (182x faster) |
+| Cornell box, 32 triangles, 128x128, 64 spp (this page) | 0.34 ms | 2.00 s | 0.75 s (2.7x) |
+| 1M-triangle grid, 1M incoherent rays, 1 thread (`bench/trace-1m.sh 5`) | 217 ms (Embree robust build: 150-168 ms) | not measured (hours) | 0.156 s, 6.4 Mrays/s |
+
+The SAH's traversal cost is the one build parameter tuned against trace
+time (`docs/performance.md`, "trace-speed-2" section): on the 1M grid,
+costs 3, 4 and 5 trace the same within noise and 2 or less is slower, so
+large scenes use 3; scenes of up to 4096 triangles use 1 (smaller leaves),
+which took the Cornell box's 8-spp render from 1.35 to 0.94 s of CPU time.
+A build-effort option (fewer bins, no exact sweep, a median split) with its
+curve of build time against trace time is left for later.
 EOF
 } > "$tmp"
 mv "$tmp" "$doc"
