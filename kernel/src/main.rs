@@ -27,7 +27,7 @@ use std::time::Instant;
 #[command(
     name = "kernel",
     version,
-    about = "The kiln render kernel: renders a scene blob compiled by `scenec`.",
+    about = "The kiln render kernel: renders a scene blob compiled by `scenec` (or a scene file, compiled once into a cache).",
     long_about = None,
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true,
