@@ -81,7 +81,7 @@ pub fn intersect_triangle(ray: &Ray, t_max: f32, p0: Vec3, p1: Vec3, p2: Vec3) -
 }
 
 /// [`intersect_triangle`] for a ray prepared with [`ShearedRay::new`].
-#[inline]
+#[inline(always)]
 pub fn intersect_sheared(
     r: &ShearedRay,
     t_max: f32,
