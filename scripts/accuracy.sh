@@ -326,24 +326,42 @@ $(table "$i")
 
 ## BVH build effort against trace time
 
-**Not a knob yet.** The compiler has one BVH builder (binned SAH, 32 bins,
-exact sweep below 16 triangles, leaves of up to 8) and no option that
-trades build effort; what is measured is the build against the trace it
-buys, from `docs/performance.md` (same machine, same day):
+`scenec --bvh-build median|fast|sah` (default `sah`; the option is part of
+the blob's content hash) sets how much work the BVH build does: `median`
+splits every node at the object median of its widest axis down to leaves of
+at most 4 (no cost model), `fast` prices 8 bins per node with the SAH,
+`sah` 32 bins (16 below 256 triangles) plus an exact sweep of every split
+below 16 triangles. Measured on this machine, quiet, 2026-12-14 (build: the
+`accel` phase of `scenec --timings`, median of 3, which also counts the
+8-wide collapse and the reordering of triangles into leaf order, the same
+for every effort; trace: `bench/ab-kernels.sh 5`, 1M incoherent rays, 1
+thread, and `kernel ... --spp 64 --threads 1` for the tori):
 
-| scene | build (scenec `accel` phase) | trace without a BVH (`linear`) | trace with it |
-|---|---|---|---|
-| tori, 3842 triangles, 40x32, 8 spp (this page) | 1.7 ms | 0.98 s | 0.0054 s (182x faster) |
-| Cornell box, 32 triangles, 128x128, 64 spp (this page) | 0.34 ms | 2.00 s | 0.75 s (2.7x) |
-| 1M-triangle grid, 1M incoherent rays, 1 thread (`bench/trace-1m.sh 5`) | 217 ms (Embree robust build: 150-168 ms) | not measured (hours) | 0.156 s, 6.4 Mrays/s |
+| scene | effort | build ms | SAH cost | trace |
+|---|---|---|---|---|
+| 1M-triangle grid | median | 173 | 16.31 | closest 6.14, any 7.07 Mrays/s |
+| | fast | 211 | 13.18 | closest 6.96, any 7.99 (9 runs: 6.58 / 7.21) |
+| | sah | 213 | 13.20 | closest 6.87, any 7.61 (9 runs: 6.48 / 7.18) |
+| tori (`compound-material`, 3842 triangles), 160x128, 64 spp | median | 1.5 | — | 1.72 s |
+| | fast | 2.2 | — | 1.18 s |
+| | sah | 2.3 | — | 1.15 s |
 
-The SAH's traversal cost is the one build parameter tuned against trace
-time (`docs/performance.md`, "trace-speed-2" section): on the 1M grid,
-costs 3, 4 and 5 trace the same within noise and 2 or less is slower, so
-large scenes use 3; scenes of up to 4096 triangles use 1 (smaller leaves),
-which took the Cornell box's 8-spp render from 1.35 to 0.94 s of CPU time.
-A build-effort option (fewer bins, no exact sweep, a median split) with its
-curve of build time against trace time is left for later.
+The median build saves a fifth of the build on the grid, whose regular
+layout it splits almost as well as the SAH (trace 7-11% slower), and costs
+50% more trace time on the tori, whose triangles cluster. `fast` and `sah`
+trace the same within noise on both (the grid's extra bins buy nothing);
+`sah` stays the default because it is never worse and its extra build time
+is small next to the rest of the `accel` phase (collapse and reordering,
+about 100 ms of the 213).
+
+Also tuned against trace time (`docs/performance.md`, "trace-speed-2"): the
+SAH's traversal cost, 3 for large scenes (3, 4 and 5 trace the same on the
+grid, 2 or less is slower) and 1 for scenes of up to 4096 triangles
+(smaller leaves; the Cornell box's 8-spp render went from 1.35 to 0.94 s
+of CPU time).
+
+Without a BVH at all (`linear`, no build): the tori trace 182x slower, the
+Cornell box 2.7x (the "Intersectors" section above).
 EOF
 } > "$tmp"
 mv "$tmp" "$doc"

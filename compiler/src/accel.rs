@@ -47,6 +47,49 @@ use formats::{BvhNode, Triangle};
 use glam::Vec3A;
 use rayon::prelude::*;
 
+/// How much work the build puts into the tree (`scenec --bvh-build`): the
+/// knob that trades build time against trace time (docs/accuracy.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BuildEffort {
+    /// Object-median splits on the widest centroid axis down to leaves of
+    /// at most [`MEDIAN_LEAF`] triangles: no cost model at all.
+    Median,
+    /// Binned SAH with 8 bins at every node, the exact sweep only for
+    /// nodes of at most [`MAX_LEAF`] triangles (the leaf decision).
+    Fast,
+    /// Binned SAH with 32 bins (16 below 256 triangles) and the exact sweep
+    /// below [`SWEEP_MAX`] triangles: the default.
+    #[default]
+    Sah,
+}
+
+impl BuildEffort {
+    /// Every effort with its command-line name, cheapest first.
+    pub const ALL: [(BuildEffort, &'static str); 3] = [
+        (BuildEffort::Median, "median"),
+        (BuildEffort::Fast, "fast"),
+        (BuildEffort::Sah, "sah"),
+    ];
+
+    pub fn name(self) -> &'static str {
+        BuildEffort::ALL
+            .iter()
+            .find(|(e, _)| *e == self)
+            .map_or("sah", |(_, n)| n)
+    }
+}
+
+/// Leaf size of [`BuildEffort::Median`].
+pub const MEDIAN_LEAF: usize = 4;
+
+/// What every node's split decision reads.
+#[derive(Clone, Copy, Debug)]
+struct Cfg {
+    /// SAH traversal cost.
+    tc: f32,
+    effort: BuildEffort,
+}
+
 /// Most triangles in a leaf.
 pub const MAX_LEAF: usize = 8;
 /// Bins of a node with more than 256 triangles (16 up to 256).
@@ -467,7 +510,8 @@ fn binned_split<const B: usize>(prims: &mut [Prim], bounds: &Bounds, axis: usize
 
 /// Decides whether the node over `prims` is a leaf (`None`) or how it
 /// splits (reordering `prims`).
-fn split(prims: &mut [Prim], bounds: &Bounds, depth: u32, tc: f32) -> Option<Split> {
+fn split(prims: &mut [Prim], bounds: &Bounds, depth: u32, cfg: Cfg) -> Option<Split> {
+    let tc = cfg.tc;
     let n = prims.len();
     if n <= 1 {
         return None;
@@ -481,15 +525,25 @@ fn split(prims: &mut [Prim], bounds: &Bounds, depth: u32, tc: f32) -> Option<Spl
     if depth >= MEDIAN_DEPTH {
         return (n > MAX_LEAF).then(|| median_split(prims, axis));
     }
-    if n <= SWEEP_MAX {
-        return sweep_split(prims, bounds, axis, tc);
+    match cfg.effort {
+        BuildEffort::Median => (n > MEDIAN_LEAF).then(|| median_split(prims, axis)),
+        BuildEffort::Fast => Some(if n <= MAX_LEAF {
+            return sweep_split(prims, bounds, axis, tc);
+        } else {
+            binned_split::<8>(prims, bounds, axis)
+        }),
+        BuildEffort::Sah => {
+            if n <= SWEEP_MAX {
+                return sweep_split(prims, bounds, axis, tc);
+            }
+            // More than MAX_LEAF triangles: always split.
+            Some(if n <= 256 {
+                binned_split::<16>(prims, bounds, axis)
+            } else {
+                binned_split::<BINS>(prims, bounds, axis)
+            })
+        }
     }
-    // More than MAX_LEAF triangles: always split.
-    Some(if n <= 256 {
-        binned_split::<16>(prims, bounds, axis)
-    } else {
-        binned_split::<BINS>(prims, bounds, axis)
-    })
 }
 
 fn node(b: &Aabb, index: u32, count: u32) -> BvhNode {
@@ -508,20 +562,20 @@ fn build_seq(
     offset: u32,
     bounds: &Bounds,
     depth: u32,
-    tc: f32,
+    cfg: Cfg,
     out: &mut Vec<BvhNode>,
 ) {
     let me = out.len();
     out.push(node(&bounds.b, offset, prims.len() as u32));
-    match split(prims, bounds, depth, tc) {
+    match split(prims, bounds, depth, cfg) {
         // A leaf lists its triangles in bake order.
         None => prims.sort_unstable_by_key(|p| p.idx),
         Some(s) => {
             let (l, r) = prims.split_at_mut(s.mid);
-            build_seq(l, offset, &s.left, depth + 1, tc, out);
+            build_seq(l, offset, &s.left, depth + 1, cfg, out);
             out[me].index = out.len() as u32;
             out[me].count = 0;
-            build_seq(r, offset + s.mid as u32, &s.right, depth + 1, tc, out);
+            build_seq(r, offset + s.mid as u32, &s.right, depth + 1, cfg, out);
         }
     }
 }
@@ -543,19 +597,19 @@ impl Sub {
     }
 }
 
-fn build_par(prims: &mut [Prim], offset: u32, bounds: &Bounds, depth: u32, tc: f32) -> Sub {
+fn build_par(prims: &mut [Prim], offset: u32, bounds: &Bounds, depth: u32, cfg: Cfg) -> Sub {
     if prims.len() <= JOIN_MIN {
         let mut out = Vec::with_capacity(prims.len());
-        build_seq(prims, offset, bounds, depth, tc, &mut out);
+        build_seq(prims, offset, bounds, depth, cfg, &mut out);
         return Sub::Chunk(out);
     }
     // More than MAX_LEAF triangles: `split` always splits.
-    let s = split(prims, bounds, depth, tc).expect("a large node always splits");
+    let s = split(prims, bounds, depth, cfg).expect("a large node always splits");
     let (l, r) = prims.split_at_mut(s.mid);
     let right_offset = offset + s.mid as u32;
     let (left, right) = rayon::join(
-        || build_par(l, offset, &s.left, depth + 1, tc),
-        || build_par(r, right_offset, &s.right, depth + 1, tc),
+        || build_par(l, offset, &s.left, depth + 1, cfg),
+        || build_par(r, right_offset, &s.right, depth + 1, cfg),
     );
     let len = 1 + left.len() + right.len();
     Sub::Node(node(&bounds.b, 0, 0), Box::new(left), Box::new(right), len)
@@ -592,6 +646,11 @@ fn flatten(sub: Sub, out: &mut [BvhNode], base: u32) {
 /// With `u32::MAX / 2` triangles or more (the compiler stops at
 /// [`crate::bake::MAX_TRIANGLES`]).
 pub fn build(triangles: &[Triangle]) -> Bvh {
+    build_with(triangles, BuildEffort::Sah)
+}
+
+/// [`build`] with the given build effort.
+pub fn build_with(triangles: &[Triangle], effort: BuildEffort) -> Bvh {
     assert!(
         triangles.len() < (u32::MAX / 2) as usize,
         "too many triangles for a BVH"
@@ -612,8 +671,11 @@ pub fn build(triangles: &[Triangle]) -> Bvh {
     let mut nodes = Vec::new();
     if !prims.is_empty() {
         let bounds = Bounds::of(&prims);
-        let tc = traversal_cost(prims.len());
-        let tree = build_par(&mut prims, 0, &bounds, 0, tc);
+        let cfg = Cfg {
+            tc: traversal_cost(prims.len()),
+            effort,
+        };
+        let tree = build_par(&mut prims, 0, &bounds, 0, cfg);
         nodes = vec![BvhNode::zeroed(); tree.len()];
         flatten(tree, &mut nodes, 0);
     }
@@ -760,6 +822,28 @@ mod tests {
                 // A real hierarchy: small leaves, logarithmic depth.
                 assert!(bvh.stats.leaves as usize >= n / MAX_LEAF);
                 assert!(bvh.stats.max_depth < 40, "{:?}", bvh.stats);
+            }
+        }
+    }
+
+    /// Every build effort keeps every invariant, and more effort buys a
+    /// tree the SAH prices no worse (on a soup where the cost model is
+    /// what matters).
+    #[test]
+    fn every_build_effort_keeps_the_invariants() {
+        let mut rng = Rng(0x0bad_cafe_f00d_1234);
+        for n in [1, 2, 7, 9, 33, 1000, 20_000] {
+            let tris = soup(&mut rng, n, 10.0, 0.0);
+            let mut costs = Vec::new();
+            for (effort, name) in BuildEffort::ALL {
+                let bvh = build_with(&tris, effort);
+                assert_eq!(effort.name(), name);
+                let ordered = bvh.permute(&tris);
+                check(&bvh.nodes, &ordered).unwrap_or_else(|e| panic!("{name}, {n}: {e}"));
+                costs.push(bvh.stats.sah_cost);
+            }
+            if n >= 1000 {
+                assert!(costs[2] <= costs[1] * 1.01 && costs[1] <= costs[0], "{n}: {costs:?}");
             }
         }
     }

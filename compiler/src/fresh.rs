@@ -15,12 +15,15 @@ use crate::assets::stat;
 use formats::{Blob, InputFile};
 use std::path::Path;
 
-/// The content hash of a scene: compiler version, XML bytes, and every
-/// input file's path and hash (in the given order, sorted by the caller).
-pub fn content_hash(xml: &[u8], inputs: &[InputFile]) -> [u8; 32] {
+/// The content hash of a scene: compiler version, options
+/// ([`crate::Options::key`]), XML bytes, and every input file's path and
+/// hash (in the given order, sorted by the caller).
+pub fn content_hash(xml: &[u8], inputs: &[InputFile], options: &str) -> [u8; 32] {
     let mut hasher = blake3::Hasher::new();
     hasher.update(b"kiln scenec ");
     hasher.update(crate::VERSION.as_bytes());
+    hasher.update(&(options.len() as u64).to_le_bytes());
+    hasher.update(options.as_bytes());
     hasher.update(&(xml.len() as u64).to_le_bytes());
     hasher.update(xml);
     for f in inputs {
@@ -40,11 +43,11 @@ pub enum Freshness {
     Stale(String),
 }
 
-/// Checks the blob at `blob_path` against the scene at `scene` and the
-/// files it read. Anything unreadable (no blob, another format version, a
-/// missing input) is [`Freshness::Stale`], never an error: compiling again
-/// is always correct.
-pub fn check(scene: &Path, blob_path: &Path) -> Freshness {
+/// Checks the blob at `blob_path` against the scene at `scene`, the files
+/// it read and the options it would be compiled with now. Anything
+/// unreadable (no blob, another format version, a missing input) is
+/// [`Freshness::Stale`], never an error: compiling again is always correct.
+pub fn check(scene: &Path, blob_path: &Path, options: &crate::Options) -> Freshness {
     let stale = |why: String| Freshness::Stale(why);
     let xml = match std::fs::read(scene) {
         Ok(x) => x,
@@ -77,12 +80,12 @@ pub fn check(scene: &Path, blob_path: &Path) -> Freshness {
             Err(_) => return stale(format!("`{}` is gone", path.display())),
         }
     }
-    if content_hash(&xml, &inputs) == header.content_hash {
+    if content_hash(&xml, &inputs, &options.key()) == header.content_hash {
         Freshness::UpToDate {
             inputs: inputs.len(),
             rehashed,
         }
     } else {
-        stale("the scene or a file it reads changed".into())
+        stale("the scene, a file it reads or the options changed".into())
     }
 }

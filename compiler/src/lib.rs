@@ -75,8 +75,27 @@ impl Compile {
     }
 }
 
-/// Compiles the scene file at `path`.
+/// Compiler options beyond the scene file (part of the content hash).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Options {
+    /// BVH build effort (`--bvh-build`).
+    pub bvh: accel::BuildEffort,
+}
+
+impl Options {
+    /// The options as the content hash covers them.
+    pub fn key(&self) -> String {
+        format!("bvh-build={}", self.bvh.name())
+    }
+}
+
+/// Compiles the scene file at `path` with the default options.
 pub fn compile(path: &Path) -> Compile {
+    compile_with(path, &Options::default())
+}
+
+/// Compiles the scene file at `path`.
+pub fn compile_with(path: &Path, options: &Options) -> Compile {
     let mut c = Compile {
         sources: Sources::default(),
         diags: Diagnostics::default(),
@@ -127,6 +146,7 @@ pub fn compile(path: &Path) -> Compile {
         &bytes,
         &base_dir,
         path,
+        options,
         &mut c.diags,
         &mut c.timings,
     );
@@ -161,6 +181,7 @@ fn compile_source(
     raw: &[u8],
     base_dir: &Path,
     path: &Path,
+    options: &Options,
     diags: &mut Diagnostics,
     timings: &mut Vec<(&'static str, Duration)>,
 ) -> Option<Output> {
@@ -200,8 +221,11 @@ fn compile_source(
         return None;
     }
     let intersector = ir.intersector();
-    let bvh = (intersector == Intersector::Bvh)
-        .then(|| timed(timings, "accel", || accel::build(&baked.triangles)));
+    let bvh = (intersector == Intersector::Bvh).then(|| {
+        timed(timings, "accel", || {
+            accel::build_with(&baked.triangles, options.bvh)
+        })
+    });
 
     let mut emitted = timed(timings, "emit", || emit::emit(&ir, &baked, &images, diags));
     if diags.has_errors() {
@@ -344,7 +368,7 @@ fn compile_source(
             hash: r.hash,
         })
         .collect();
-    let content_hash = fresh::content_hash(raw, &inputs);
+    let content_hash = fresh::content_hash(raw, &inputs, &options.key());
     manifest.inputs = inputs;
     let mut w = BlobWriter::new();
     w.manifest(&manifest)

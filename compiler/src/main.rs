@@ -31,6 +31,11 @@ struct Cli {
     /// file it reads.
     #[arg(long)]
     force: bool,
+    /// BVH build effort: `median` (object-median splits, fastest build),
+    /// `fast` (8-bin SAH) or `sah` (32-bin SAH with exact sweeps, the best
+    /// trees). Trades compile time against trace time (docs/accuracy.md).
+    #[arg(long, value_name = "EFFORT", default_value = "sah", value_parser = ["median", "fast", "sah"])]
+    bvh_build: String,
     /// Colour diagnostics.
     #[arg(long, value_name = "WHEN", default_value = "auto")]
     color: Color,
@@ -62,9 +67,15 @@ fn main() -> ExitCode {
         .unwrap_or_else(|| cli.scene.with_extension("bin"));
     // Compile once: an output whose content hash matches the inputs as
     // they are now is kept (without --emit, which needs the compile).
+    let options = scenec::Options {
+        bvh: scenec::accel::BuildEffort::ALL
+            .iter()
+            .find(|(_, n)| *n == cli.bvh_build)
+            .map_or(Default::default(), |(e, _)| *e),
+    };
     if !cli.force && cli.emit.is_none() {
         if let scenec::fresh::Freshness::UpToDate { inputs, .. } =
-            scenec::fresh::check(&cli.scene, &path)
+            scenec::fresh::check(&cli.scene, &path, &options)
         {
             eprintln!(
                 "scenec: `{}` is up to date with `{}` and the {inputs} file{} it reads; nothing to do (--force compiles anyway)",
@@ -75,7 +86,7 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
     }
-    let c = scenec::compile(&cli.scene);
+    let c = scenec::compile_with(&cli.scene, &options);
     eprint!("{}", c.render_diagnostics(color));
     let mut timings = c.timings;
     let report = |timings: &[(&str, Duration)]| {

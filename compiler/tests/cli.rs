@@ -141,6 +141,10 @@ fn up_to_date_outputs_are_not_compiled_again() {
     bytes[8] ^= 0x7f;
     std::fs::write(&out, &bytes).unwrap();
     assert!(compiled(&run(&[])));
+    // Other options: compiled again (the options are part of the hash).
+    assert!(compiled(&run(&["--bvh-build", "fast"])));
+    assert!(run(&["--bvh-build", "fast"]).contains("is up to date"));
+    assert!(compiled(&run(&[])));
     // --emit always compiles (it prints the IR).
     let r = scenec()
         .arg(&scene)

@@ -122,7 +122,8 @@ pub fn prepare(
     };
     let entry = entry(&dir, xml);
     if !force {
-        if let scenec::fresh::Freshness::UpToDate { inputs, .. } = scenec::fresh::check(xml, &entry)
+        if let scenec::fresh::Freshness::UpToDate { inputs, .. } =
+            scenec::fresh::check(xml, &entry, &scenec::Options::default())
         {
             // The stamp must describe the file that is mapped: the same
             // stat before and after opening (no rename in between).
