@@ -118,7 +118,6 @@ pub fn compile_with(path: &Path, options: &Options) -> Compile {
         }
     };
     c.timings.push(("read", t.elapsed()));
-    let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let text = match std::str::from_utf8(&bytes) {
         Ok(s) => s.strip_prefix('\u{feff}').unwrap_or(s).to_string(),
         Err(e) => {
@@ -144,7 +143,6 @@ pub fn compile_with(path: &Path, options: &Options) -> Compile {
         &text,
         file,
         &bytes,
-        &base_dir,
         path,
         options,
         &mut c.diags,
@@ -179,12 +177,12 @@ fn compile_source(
     text: &str,
     file: diag::FileId,
     raw: &[u8],
-    base_dir: &Path,
     path: &Path,
     options: &Options,
     diags: &mut Diagnostics,
     timings: &mut Vec<(&'static str, Duration)>,
 ) -> Option<Output> {
+    let base_dir = &path.parent().map(Path::to_path_buf).unwrap_or_default();
     let root = timed(timings, "parse", || parse::parse(text, file, diags))?;
     let ir = timed(timings, "resolve", || {
         resolve::resolve(&root, base_dir, diags)
