@@ -843,7 +843,10 @@ mod tests {
                 costs.push(bvh.stats.sah_cost);
             }
             if n >= 1000 {
-                assert!(costs[2] <= costs[1] * 1.01 && costs[1] <= costs[0], "{n}: {costs:?}");
+                assert!(
+                    costs[2] <= costs[1] * 1.01 && costs[1] <= costs[0],
+                    "{n}: {costs:?}"
+                );
             }
         }
     }
