@@ -104,7 +104,6 @@ pub fn prepare(
     force: bool,
     color: bool,
 ) -> Result<(Prepared, String), PrepareError> {
-    let report = |what: String| what;
     let dir = if no_cache { None } else { cache_dir() };
     let Some(dir) = dir else {
         let out = compile(xml, color)?;
@@ -117,7 +116,7 @@ pub fn prepare(
             Prepared::InMemory {
                 buf: AlignedBuf::new(&out.blob),
             },
-            report(why.into()),
+            why.into(),
         ));
     };
     let entry = entry(&dir, xml);
@@ -148,7 +147,7 @@ pub fn prepare(
                     inputs,
                     if inputs == 1 { "" } else { "s" }
                 );
-                return Ok((Prepared::Cached { file, trusted }, report(what)));
+                return Ok((Prepared::Cached { file, trusted }, what));
             }
         }
     }
@@ -164,7 +163,7 @@ pub fn prepare(
             Prepared::InMemory {
                 buf: AlignedBuf::new(&out.blob),
             },
-            report("compiled in memory".into()),
+            "compiled in memory".into(),
         ));
     }
     let file = kernel::load::open(&entry).map_err(|e| PrepareError::Other(e.to_string()))?;
@@ -173,7 +172,7 @@ pub fn prepare(
             file,
             trusted: false,
         },
-        report(format!("compiled into the cache `{}`", entry.display())),
+        format!("compiled into the cache `{}`", entry.display()),
     ))
 }
 

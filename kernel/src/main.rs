@@ -252,17 +252,22 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
     let is_xml = scene
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
-    let (prepared, source) = if is_xml {
-        let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-        match cache::prepare(scene, cli.no_cache, cli.recompile, color) {
-            Ok((p, what)) => {
-                if !cli.quiet {
-                    eprintln!("kernel: {}: {what}", scene.display());
-                }
-                (p, what)
+    let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    // An XML scene through the cache, saying what was done.
+    let prepare_xml = |force: bool| match cache::prepare(scene, cli.no_cache, force, color) {
+        Ok((p, what)) => {
+            if !cli.quiet {
+                eprintln!("kernel: {}: {what}", scene.display());
             }
-            Err(cache::PrepareError::Compile) => return ExitCode::from(1),
-            Err(cache::PrepareError::Other(e)) => return fail(e, 1),
+            Ok((p, what))
+        }
+        Err(cache::PrepareError::Compile) => Err(ExitCode::from(1)),
+        Err(cache::PrepareError::Other(e)) => Err(fail(e, 1)),
+    };
+    let (prepared, source) = if is_xml {
+        match prepare_xml(cli.recompile) {
+            Ok(p) => p,
+            Err(code) => return code,
         }
     } else {
         match kernel::load::open(scene) {
@@ -300,15 +305,10 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
                 "warning: the cached blob of `{}` cannot be used ({e}); compiling again",
                 scene.display()
             );
-            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-            retry = match cache::prepare(scene, cli.no_cache, true, color) {
+            retry = match prepare_xml(true) {
                 Ok(p) => p,
-                Err(cache::PrepareError::Compile) => return ExitCode::from(1),
-                Err(cache::PrepareError::Other(e)) => return fail(e, 1),
+                Err(code) => return code,
             };
-            if !cli.quiet {
-                eprintln!("kernel: {}: {}", scene.display(), retry.1);
-            }
             match parse(&retry.0, scene, is_xml) {
                 Ok(b) => (b, &retry.0, retry.1.clone()),
                 Err(e) => return fail(e, 1),
