@@ -44,7 +44,7 @@ kernel=./target/release/kernel
 blob="$work/trace1m.bin"
 
 for i in $(seq "$runs"); do
-  "$scenec" "$work/trace1m.xml" -o "$blob" --timings 2>&1 \
+  "$scenec" "$work/trace1m.xml" -o "$blob" --force --timings 2>&1 \
     | awk '/^  [a-z]+ +[0-9.]+ ms/ {printf "{\"who\":\"scenec\",\"phase\":\"%s\",\"ms\":%s}\n", $1, $2}' >> "$log"
 done
 

@@ -208,9 +208,34 @@ pub fn trace_one<I: Intersector + ?Sized>(accel: &I, ray: &Ray, query: Query) ->
     }
 }
 
+/// Traces a chunk of rays through the batch queries (which interleave
+/// rays), in slices of `BATCH`.
 fn trace_chunk<I: Intersector + ?Sized>(accel: &I, rays: &[Ray], out: &mut [RayHit], query: Query) {
-    for (ray, hit) in rays.iter().zip(out) {
-        *hit = trace_one(accel, ray, query);
+    const BATCH: usize = 256;
+    for (rays, out) in rays.chunks(BATCH).zip(out.chunks_mut(BATCH)) {
+        match query {
+            Query::Closest => {
+                let mut hits = [None; BATCH];
+                accel.closest_hits(rays, f32::INFINITY, &mut hits);
+                for (o, h) in out.iter_mut().zip(hits) {
+                    *o = h.map_or(RayHit::MISS, |h| RayHit { t: h.t, tri: h.tri });
+                }
+            }
+            Query::Any => {
+                let mut hits = [false; BATCH];
+                accel.any_hits(rays, f32::INFINITY, &mut hits);
+                for (o, h) in out.iter_mut().zip(hits) {
+                    *o = if h {
+                        RayHit {
+                            t: 0.0,
+                            tri: NO_TRIANGLE,
+                        }
+                    } else {
+                        RayHit::MISS
+                    };
+                }
+            }
+        }
     }
 }
 

@@ -34,6 +34,20 @@ pub trait Intersector: Sync {
     /// Whether anything is hit with `t` in `(0, t_max]` (shadow rays); stops
     /// at the first hit.
     fn any_hit(&self, ray: &Ray, t_max: f32) -> bool;
+    /// [`Intersector::closest_hit`] for each ray, into `out[i]` (the first
+    /// `min(rays.len(), out.len())`). Intersectors that wait on memory
+    /// interleave the rays; the answers are those of one ray at a time.
+    fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
+        for (ray, o) in rays.iter().zip(out) {
+            *o = self.closest_hit(ray, t_max);
+        }
+    }
+    /// [`Intersector::any_hit`] for each ray, as [`Intersector::closest_hits`].
+    fn any_hits(&self, rays: &[Ray], t_max: f32, out: &mut [bool]) {
+        for (ray, o) in rays.iter().zip(out) {
+            *o = self.any_hit(ray, t_max);
+        }
+    }
 }
 
 /// Whether hit triangle `a` wins a tie (equal `t`) against `b`: the one
@@ -348,6 +362,26 @@ impl Intersector for Accel<'_> {
             Accel::Bvh4(i) => i.any_hit(ray, t_max),
             Accel::Bvh4Q(i) => i.any_hit(ray, t_max),
             Accel::Bvh8Q(i) => i.any_hit(ray, t_max),
+        }
+    }
+
+    fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
+        match self {
+            Accel::Linear(i) => i.closest_hits(rays, t_max, out),
+            Accel::Bvh(i) => i.closest_hits(rays, t_max, out),
+            Accel::Bvh4(i) => i.closest_hits(rays, t_max, out),
+            Accel::Bvh4Q(i) => i.closest_hits(rays, t_max, out),
+            Accel::Bvh8Q(i) => i.closest_hits(rays, t_max, out),
+        }
+    }
+
+    fn any_hits(&self, rays: &[Ray], t_max: f32, out: &mut [bool]) {
+        match self {
+            Accel::Linear(i) => i.any_hits(rays, t_max, out),
+            Accel::Bvh(i) => i.any_hits(rays, t_max, out),
+            Accel::Bvh4(i) => i.any_hits(rays, t_max, out),
+            Accel::Bvh4Q(i) => i.any_hits(rays, t_max, out),
+            Accel::Bvh8Q(i) => i.any_hits(rays, t_max, out),
         }
     }
 }

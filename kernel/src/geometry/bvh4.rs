@@ -269,6 +269,30 @@ impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
         }
         any::<Scalar, N>(self, ray, t_max)
     }
+
+    fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
+        #[cfg(target_arch = "x86_64")]
+        match self.simd {
+            // Safety: `simd` is `Sse41` only if the CPU has SSE4.1.
+            Simd::Sse41 => return unsafe { x86::closest_batch_sse41(self, rays, t_max, out) },
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            Simd::Avx2 => return unsafe { x86::closest_batch_avx2(self, rays, t_max, out) },
+            Simd::Scalar => {}
+        }
+        closest_batch::<Scalar, N>(self, rays, t_max, out)
+    }
+
+    fn any_hits(&self, rays: &[Ray], t_max: f32, out: &mut [bool]) {
+        #[cfg(target_arch = "x86_64")]
+        match self.simd {
+            // Safety: `simd` is `Sse41` only if the CPU has SSE4.1.
+            Simd::Sse41 => return unsafe { x86::any_batch_sse41(self, rays, t_max, out) },
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            Simd::Avx2 => return unsafe { x86::any_batch_avx2(self, rays, t_max, out) },
+            Simd::Scalar => {}
+        }
+        any_batch::<Scalar, N>(self, rays, t_max, out)
+    }
 }
 
 /// A ray prepared for slab tests against a node's planes in the order
@@ -591,6 +615,54 @@ mod x86 {
     /// # Safety
     /// The CPU must support SSE4.1.
     #[target_feature(enable = "sse4.1")]
+    pub(super) unsafe fn closest_batch_sse41<N: WideNode>(
+        b: &Wide4Intersector<N>,
+        rays: &[Ray],
+        t_max: f32,
+        out: &mut [Option<Hit>],
+    ) {
+        closest_batch::<Sse, N>(b, rays, t_max, out)
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn closest_batch_avx2<N: WideNode>(
+        b: &Wide4Intersector<N>,
+        rays: &[Ray],
+        t_max: f32,
+        out: &mut [Option<Hit>],
+    ) {
+        closest_batch::<Avx2, N>(b, rays, t_max, out)
+    }
+
+    /// # Safety
+    /// The CPU must support SSE4.1.
+    #[target_feature(enable = "sse4.1")]
+    pub(super) unsafe fn any_batch_sse41<N: WideNode>(
+        b: &Wide4Intersector<N>,
+        rays: &[Ray],
+        t_max: f32,
+        out: &mut [bool],
+    ) {
+        any_batch::<Sse, N>(b, rays, t_max, out)
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn any_batch_avx2<N: WideNode>(
+        b: &Wide4Intersector<N>,
+        rays: &[Ray],
+        t_max: f32,
+        out: &mut [bool],
+    ) {
+        any_batch::<Avx2, N>(b, rays, t_max, out)
+    }
+
+    /// # Safety
+    /// The CPU must support SSE4.1.
+    #[target_feature(enable = "sse4.1")]
     pub(super) unsafe fn any_sse41<N: WideNode>(
         b: &Wide4Intersector<N>,
         ray: &Ray,
@@ -667,48 +739,181 @@ const ROOT: Entry = Entry {
     t: 0.0,
 };
 
+/// One ray's traversal as a state machine, advanced one node or leaf at a
+/// time by [`Walk::step`], so that a batch of rays can be interleaved
+/// ([`interleave`]): while one ray waits for the node it is about to test
+/// (prefetched when its parent's test found it), the others work. Single
+/// rays run the same machine to the end ([`run`]).
+trait Walk {
+    type Out: Copy;
+    /// Starts on `ray`; `Some` when the answer needs no traversal.
+    fn start(&mut self, ray: &Ray, t_max: f32) -> Option<Self::Out>;
+    /// Visits the next node or leaf; `Some` when the ray is done.
+    fn step(&mut self) -> Option<Self::Out>;
+}
+
+/// Runs one ray to the end.
 #[inline(always)]
-fn closest<B: ChildBoxes, N: WideNode>(
-    bvh: &Wide4Intersector<N>,
-    ray: &Ray,
-    t_max: f32,
-) -> Option<Hit> {
-    let nodes = bvh.nodes;
-    let sheared = ShearedRay::new(ray)?;
-    if nodes.is_empty() {
-        return None;
+fn run<W: Walk>(mut w: W, ray: &Ray, t_max: f32) -> W::Out {
+    if let Some(out) = w.start(ray, t_max) {
+        return out;
     }
-    let slab = SlabRay4::new(ray);
-    let mut best: Option<Hit> = None;
-    // Triangles are tested against `tri_limit` (exactly `t_max` until the
-    // first hit, as the linear intersector does), boxes against `cull`.
-    let mut tri_limit = t_max;
-    let mut cull = t_max * LOOSE;
-    let mut stack = [const { MaybeUninit::<Entry>::uninit() }; STACK];
-    let mut sp = 0usize;
-    let mut cur = ROOT;
     loop {
+        if let Some(out) = w.step() {
+            return out;
+        }
+    }
+}
+
+/// Rays traced at once by the batch queries, one step each in turn. Traversal
+/// of a large scene waits on memory at every level (a node or a leaf's
+/// triangles miss the cache), so a single ray leaves the core idle; four
+/// overlap four chains of misses.
+const LANES: usize = 8;
+
+/// Traces `rays` with `LANES` walkers, each taking the next ray when its
+/// own is done; `out[i]` is ray `i`'s answer, the same as [`run`] gives.
+#[inline(always)]
+fn interleave<W: Walk>(walkers: &mut [W; LANES], rays: &[Ray], t_max: f32, out: &mut [W::Out]) {
+    let n = rays.len().min(out.len());
+    let mut next = 0usize;
+    // The ray each walker is on (`usize::MAX`: none).
+    let mut on = [usize::MAX; LANES];
+    let mut live = 0usize;
+    for (w, on) in walkers.iter_mut().zip(&mut on) {
+        live += refill(w, on, &mut next, &rays[..n], t_max, out) as usize;
+    }
+    while live > 0 {
+        for (w, on) in walkers.iter_mut().zip(&mut on) {
+            if *on == usize::MAX {
+                continue;
+            }
+            if let Some(o) = w.step() {
+                out[*on] = o;
+                if !refill(w, on, &mut next, &rays[..n], t_max, out) {
+                    live -= 1;
+                }
+            }
+        }
+    }
+}
+
+/// Starts walker `w` on the next ray that needs a traversal (answering the
+/// others on the way); `false` when none is left.
+#[inline(always)]
+fn refill<W: Walk>(
+    w: &mut W,
+    on: &mut usize,
+    next: &mut usize,
+    rays: &[Ray],
+    t_max: f32,
+    out: &mut [W::Out],
+) -> bool {
+    while *next < rays.len() {
+        let i = *next;
+        *next += 1;
+        match w.start(&rays[i], t_max) {
+            Some(o) => out[i] = o,
+            None => {
+                *on = i;
+                return true;
+            }
+        }
+    }
+    *on = usize::MAX;
+    false
+}
+
+/// Closest hit: children visited near to far; after a hit, boxes and
+/// triangles beyond it are culled.
+struct ClosestWalk<'w, 'a, B, N: WideNode> {
+    bvh: &'w Wide4Intersector<'a, N>,
+    ray: Ray,
+    t_max: f32,
+    sheared: ShearedRay,
+    slab: SlabRay4,
+    best: Option<Hit>,
+    /// Triangles are tested against `tri_limit` (exactly `t_max` until the
+    /// first hit, as the linear intersector does), boxes against `cull`.
+    tri_limit: f32,
+    cull: f32,
+    stack: [MaybeUninit<Entry>; STACK],
+    sp: usize,
+    cur: Entry,
+    boxes: std::marker::PhantomData<B>,
+}
+
+impl<'w, 'a, B: ChildBoxes, N: WideNode> ClosestWalk<'w, 'a, B, N> {
+    #[inline(always)]
+    fn new(bvh: &'w Wide4Intersector<'a, N>) -> Self {
+        let ray = Ray::new(Vec3::ZERO, Vec3::Z);
+        ClosestWalk {
+            bvh,
+            ray,
+            t_max: 0.0,
+            sheared: ShearedRay::placeholder(),
+            slab: SlabRay4::new(&ray),
+            best: None,
+            tri_limit: 0.0,
+            cull: 0.0,
+            stack: [const { MaybeUninit::<Entry>::uninit() }; STACK],
+            sp: 0,
+            cur: ROOT,
+            boxes: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<B: ChildBoxes, N: WideNode> Walk for ClosestWalk<'_, '_, B, N> {
+    type Out = Option<Hit>;
+
+    #[inline(always)]
+    fn start(&mut self, ray: &Ray, t_max: f32) -> Option<Option<Hit>> {
+        let Some(sheared) = ShearedRay::new(ray) else {
+            return Some(None);
+        };
+        if self.bvh.nodes.is_empty() {
+            return Some(None);
+        }
+        self.ray = *ray;
+        self.t_max = t_max;
+        self.sheared = sheared;
+        self.slab = SlabRay4::new(ray);
+        self.best = None;
+        self.tri_limit = t_max;
+        self.cull = t_max * LOOSE;
+        self.sp = 0;
+        self.cur = ROOT;
+        None
+    }
+
+    #[inline(always)]
+    fn step(&mut self) -> Option<Option<Hit>> {
+        let bvh = self.bvh;
+        let cur = self.cur;
         if cur.count > 0 {
             let first = cur.child as usize;
             let tris = &bvh.triangles[first..first + cur.count as usize];
             for (i, tri) in (first as u32..).zip(tris) {
-                if let Some(h) = test_triangle(&sheared, tri_limit, tri) {
-                    if best
-                        .is_none_or(|b| h.t < b.t || (h.t == b.t && wins_tie(bvh.order, i, b.tri)))
-                    {
-                        best = Some(Hit {
-                            t: h.t,
-                            b: h.b,
-                            tri: i,
-                        });
-                        tri_limit = t_max.min(h.t * LOOSE);
-                        cull = tri_limit * LOOSE;
-                    }
+                let Some(h) = test_triangle(&self.sheared, self.tri_limit, tri) else {
+                    continue;
+                };
+                if self
+                    .best
+                    .is_none_or(|b| h.t < b.t || (h.t == b.t && wins_tie(bvh.order, i, b.tri)))
+                {
+                    self.best = Some(Hit {
+                        t: h.t,
+                        b: h.b,
+                        tri: i,
+                    });
+                    self.tri_limit = self.t_max.min(h.t * LOOSE);
+                    self.cull = self.tri_limit * LOOSE;
                 }
             }
         } else {
-            let node = &nodes[cur.child as usize];
-            let (mut mask, t) = node.test::<B>(&slab, cull);
+            let node = &bvh.nodes[cur.child as usize];
+            let (mut mask, t) = node.test::<B>(&self.slab, self.cull);
             // Hit children sorted near to far (stable: slot order on ties).
             let mut hits = [ROOT; 8];
             let mut n = 0;
@@ -733,108 +938,167 @@ fn closest<B: ChildBoxes, N: WideNode>(
                 n += 1;
             }
             if n > 0 {
-                if sp + n - 1 > STACK {
-                    return bvh.linear().closest_hit(ray, t_max);
+                if self.sp + n - 1 > STACK {
+                    return Some(bvh.linear().closest_hit(&self.ray, self.t_max));
                 }
                 for &e in hits[1..n].iter().rev() {
-                    stack[sp] = MaybeUninit::new(e);
-                    sp += 1;
+                    self.stack[self.sp] = MaybeUninit::new(e);
+                    self.sp += 1;
                 }
-                cur = hits[0];
-                continue;
+                self.cur = hits[0];
+                return None;
             }
         }
         loop {
-            if sp == 0 {
-                return best;
+            if self.sp == 0 {
+                return Some(self.best);
             }
-            sp -= 1;
-            // Safety: every entry below the top of the stack was written.
-            let e = unsafe { stack[sp].assume_init() };
-            if e.t <= cull {
-                cur = e;
-                break;
+            self.sp -= 1;
+            // Safety: every entry below the top of the stack was written
+            // (since `start` reset `sp`).
+            let e = unsafe { self.stack[self.sp].assume_init() };
+            if e.t <= self.cull {
+                self.cur = e;
+                return None;
             }
         }
     }
-}
-
-/// Whether one of the `count` triangles from `first` is hit within `t_max`.
-#[inline(always)]
-fn any_in_leaf<N: WideNode>(
-    bvh: &Wide4Intersector<N>,
-    sheared: &ShearedRay,
-    t_max: f32,
-    (first, count): (u32, u32),
-) -> bool {
-    let first = first as usize;
-    bvh.triangles[first..first + count as usize]
-        .iter()
-        .any(|tri| test_triangle(sheared, t_max, tri).is_some())
 }
 
 /// Any hit: no ordering (the answer is a yes or no, whatever is found
-/// first), and software-pipelined leaves. The leaves a node's child test
-/// enters are prefetched and tested only after the *next* node's child
-/// test, so that the misses on their triangles overlap the miss on that
-/// node instead of following it.
+/// first). Leaves are stacked like nodes and tested in a step of their own,
+/// so that their triangles, prefetched when the parent's test found them,
+/// arrive while other rays of the batch work.
+struct AnyWalk<'w, 'a, B, N: WideNode> {
+    bvh: &'w Wide4Intersector<'a, N>,
+    ray: Ray,
+    t_max: f32,
+    sheared: ShearedRay,
+    slab: SlabRay4,
+    cull: f32,
+    /// `(child, count)`: a node (`count == 0`) or a leaf.
+    stack: [MaybeUninit<(u32, u32)>; STACK],
+    sp: usize,
+    cur: (u32, u32),
+    boxes: std::marker::PhantomData<B>,
+}
+
+impl<'w, 'a, B: ChildBoxes, N: WideNode> AnyWalk<'w, 'a, B, N> {
+    #[inline(always)]
+    fn new(bvh: &'w Wide4Intersector<'a, N>) -> Self {
+        let ray = Ray::new(Vec3::ZERO, Vec3::Z);
+        AnyWalk {
+            bvh,
+            ray,
+            t_max: 0.0,
+            sheared: ShearedRay::placeholder(),
+            slab: SlabRay4::new(&ray),
+            cull: 0.0,
+            stack: [const { MaybeUninit::<(u32, u32)>::uninit() }; STACK],
+            sp: 0,
+            cur: (0, 0),
+            boxes: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<B: ChildBoxes, N: WideNode> Walk for AnyWalk<'_, '_, B, N> {
+    type Out = bool;
+
+    #[inline(always)]
+    fn start(&mut self, ray: &Ray, t_max: f32) -> Option<bool> {
+        let Some(sheared) = ShearedRay::new(ray) else {
+            return Some(false);
+        };
+        if self.bvh.nodes.is_empty() {
+            return Some(false);
+        }
+        self.ray = *ray;
+        self.t_max = t_max;
+        self.sheared = sheared;
+        self.slab = SlabRay4::new(ray);
+        self.cull = t_max * LOOSE;
+        self.sp = 0;
+        self.cur = (0, 0);
+        None
+    }
+
+    #[inline(always)]
+    fn step(&mut self) -> Option<bool> {
+        let bvh = self.bvh;
+        let (child, count) = self.cur;
+        if count > 0 {
+            let first = child as usize;
+            // A plain loop, not `Iterator::any`, which LLVM does not inline
+            // into the SIMD-enabled traversal.
+            for tri in &bvh.triangles[first..first + count as usize] {
+                if test_triangle(&self.sheared, self.t_max, tri).is_some() {
+                    return Some(true);
+                }
+            }
+        } else {
+            let node = &bvh.nodes[child as usize];
+            let (mut mask, _) = node.test::<B>(&self.slab, self.cull);
+            while mask != 0 {
+                let s = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if node.is_empty(s) {
+                    continue;
+                }
+                let (child, count) = (node.child(s), node.count(s));
+                prefetch_child(bvh, child, count);
+                if self.sp == STACK {
+                    return Some(bvh.linear().any_hit(&self.ray, self.t_max));
+                }
+                self.stack[self.sp] = MaybeUninit::new((child, count));
+                self.sp += 1;
+            }
+        }
+        if self.sp == 0 {
+            return Some(false);
+        }
+        self.sp -= 1;
+        // Safety: every entry below the top of the stack was written (since
+        // `start` reset `sp`).
+        self.cur = unsafe { self.stack[self.sp].assume_init() };
+        None
+    }
+}
+
+#[inline(always)]
+fn closest<B: ChildBoxes, N: WideNode>(
+    bvh: &Wide4Intersector<N>,
+    ray: &Ray,
+    t_max: f32,
+) -> Option<Hit> {
+    run(ClosestWalk::<B, N>::new(bvh), ray, t_max)
+}
+
 #[inline(always)]
 fn any<B: ChildBoxes, N: WideNode>(bvh: &Wide4Intersector<N>, ray: &Ray, t_max: f32) -> bool {
-    let nodes = bvh.nodes;
-    let Some(sheared) = ShearedRay::new(ray) else {
-        return false;
-    };
-    if nodes.is_empty() {
-        return false;
-    }
-    let slab = SlabRay4::new(ray);
-    let cull = t_max * LOOSE;
-    let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
-    let mut sp = 0usize;
-    let mut cur = 0u32;
-    // Leaves found by the previous node's child test, not yet tested.
-    let mut pending = [(0u32, 0u32); 8];
-    let mut np = 0usize;
-    loop {
-        let node = &nodes[cur as usize];
-        let (mut mask, _) = node.test::<B>(&slab, cull);
-        let mut leaves = [(0u32, 0u32); 8];
-        let mut nl = 0usize;
-        while mask != 0 {
-            let s = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            if node.is_empty(s) {
-                continue;
-            }
-            let (child, count) = (node.child(s), node.count(s));
-            prefetch_child(bvh, child, count);
-            if count > 0 {
-                leaves[nl] = (child, count);
-                nl += 1;
-            } else {
-                if sp == STACK {
-                    return bvh.linear().any_hit(ray, t_max);
-                }
-                stack[sp] = MaybeUninit::new(child);
-                sp += 1;
-            }
-        }
-        for &leaf in &pending[..np] {
-            if any_in_leaf(bvh, &sheared, t_max, leaf) {
-                return true;
-            }
-        }
-        pending = leaves;
-        np = nl;
-        if sp == 0 {
-            return pending[..np]
-                .iter()
-                .any(|&leaf| any_in_leaf(bvh, &sheared, t_max, leaf));
-        }
-        sp -= 1;
-        // Safety: every entry below the top of the stack was written.
-        cur = unsafe { stack[sp].assume_init() };
-    }
+    run(AnyWalk::<B, N>::new(bvh), ray, t_max)
+}
+
+#[inline(always)]
+fn closest_batch<B: ChildBoxes, N: WideNode>(
+    bvh: &Wide4Intersector<N>,
+    rays: &[Ray],
+    t_max: f32,
+    out: &mut [Option<Hit>],
+) {
+    let mut w = [(); LANES].map(|_| ClosestWalk::<B, N>::new(bvh));
+    interleave(&mut w, rays, t_max, out);
+}
+
+#[inline(always)]
+fn any_batch<B: ChildBoxes, N: WideNode>(
+    bvh: &Wide4Intersector<N>,
+    rays: &[Ray],
+    t_max: f32,
+    out: &mut [bool],
+) {
+    let mut w = [(); LANES].map(|_| AnyWalk::<B, N>::new(bvh));
+    interleave(&mut w, rays, t_max, out);
 }
 
 #[cfg(test)]
@@ -954,8 +1218,57 @@ mod tests {
                 );
                 hits += a.is_some() as usize;
             }
+            // The batch queries (interleaved rays) give the same answers,
+            // also for rays that need no traversal and for batches shorter
+            // than the number of lanes.
+            let mut batch: Vec<Ray> = rays.iter().map(|(r, _)| *r).collect();
+            batch.insert(batch.len() / 2, Ray::new(Vec3::ONE, Vec3::ZERO));
+            batch.insert(1, Ray::new(Vec3::ZERO, Vec3::splat(f32::NAN)));
+            for t_max in [f32::INFINITY, 3.0] {
+                for rays in [&batch[..], &batch[..3], &batch[..0]] {
+                    let mut closest = vec![None; rays.len()];
+                    let mut any = vec![false; rays.len()];
+                    bvh.closest_hits(rays, t_max, &mut closest);
+                    bvh.any_hits(rays, t_max, &mut any);
+                    for (i, ray) in rays.iter().enumerate() {
+                        let what = format!("{} batch ray {i} {ray:?} t_max {t_max}", simd.name());
+                        assert_eq!(closest[i], lin.closest_hit(ray, t_max), "{what}");
+                        assert_eq!(any[i], lin.any_hit(ray, t_max), "{what}");
+                    }
+                }
+            }
         }
         hits
+    }
+
+    /// A crafted chain of 300 nodes, each holding one triangle's leaf and
+    /// the next node, is deeper than the traversal stack: the rays that
+    /// overflow it are answered by the linear test, also in batches.
+    #[test]
+    fn trees_deeper_than_the_stack_fall_back_to_the_linear_test() {
+        let mut rng = Rng::new(11, 12);
+        let tris = random_soup(&mut rng, 300);
+        let bound = |t: &Triangle| {
+            let v = t.v.map(Vec3::from_array);
+            (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
+        };
+        let nodes: Vec<Bvh4Node> = (0..tris.len())
+            .map(|i| {
+                let mut n = Bvh4Node::EMPTY;
+                let mut put = |s: usize, (lo, hi): (Vec3, Vec3), child: u32, count: u32| {
+                    (n.min_x[s], n.min_y[s], n.min_z[s]) = (lo.x, lo.y, lo.z);
+                    (n.max_x[s], n.max_y[s], n.max_z[s]) = (hi.x, hi.y, hi.z);
+                    (n.child[s], n.count[s]) = (child, count);
+                };
+                put(0, bound(&tris[i]), i as u32, 1);
+                if i + 1 < tris.len() {
+                    put(1, (Vec3::splat(-1e3), Vec3::splat(1e3)), i as u32 + 1, 0);
+                }
+                n
+            })
+            .collect();
+        let rays: Vec<_> = (0..500).map(|_| random_ray(&mut rng)).collect();
+        assert!(agree_nodes(&tris, &nodes, &rays) > 20);
     }
 
     #[test]

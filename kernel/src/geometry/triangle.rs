@@ -56,6 +56,17 @@ impl ShearedRay {
         })
     }
 
+    /// A value to overwrite: the ray from the origin along +z.
+    pub(crate) fn placeholder() -> ShearedRay {
+        ShearedRay {
+            o: [0.0; 3],
+            k: [0, 1, 2],
+            sx: 0.0,
+            sy: 0.0,
+            sz: 1.0,
+        }
+    }
+
     /// `p - o`, permuted.
     #[inline]
     fn local(&self, p: Vec3) -> Vec3 {
@@ -89,10 +100,6 @@ pub fn intersect_sheared(
     p1: Vec3,
     p2: Vec3,
 ) -> Option<TriHit> {
-    // Degenerate triangles are never hit.
-    if (p2 - p0).cross(p1 - p0).length_squared() == 0.0 {
-        return None;
-    }
     // Translate to the ray origin and permute.
     let mut p0t = r.local(p0);
     let mut p1t = r.local(p1);
@@ -122,6 +129,12 @@ pub fn intersect_sheared(
     }
     let det = e0 + e1 + e2;
     if det == 0.0 {
+        return None;
+    }
+    // Degenerate triangles are never hit. Tested only here, once the edge
+    // functions have accepted the ray (most tests end above, and this is
+    // the costliest rejection), with the same outcome as testing first.
+    if (p2 - p0).cross(p1 - p0).length_squared() == 0.0 {
         return None;
     }
     // |z| before it is scaled to units of t, for the shear error below.
