@@ -11,7 +11,8 @@
 # (BVH build: the `accel` phase); `kernel info` must report BVH nodes (the
 # script refuses to time the linear intersector); RAYS incoherent rays from
 # bench/gen_rays.py (seed 1, the blob's bounds); `kernel trace` closest and
-# any hit, 1 and 2 threads, RUNS times each, interleaved; then, in a Python
+# any hit, 1 and 2 threads (each thread interleaves 8 rays), and 1 thread
+# with --one-at-a-time, RUNS times each, the runs alternating; then, in a Python
 # virtual environment under the work folder with `embreex` and `numpy`, the
 # same OBJ triangulated as tobj does (fan: v0 v1 v2, v0 v2 v3), Embree's
 # build timed (rtcCommitScene) and the same rays traced RUNS times on one
@@ -77,6 +78,9 @@ for i in $(seq "$runs"); do
       accel=$(sed -n 's/^kernel trace: \([a-z0-9]*\) .*/\1/p' "$work/trace-stderr.txt")
       echo "{\"who\":\"kiln\",\"accel\":\"$accel\",\"query\":\"$q\",\"threads\":$t,\"r\":$json,\"first_ray\":{${first}}}" >> "$log"
     done
+    # One ray at a time (no interleaving), as Embree is driven here.
+    json=$("$kernel" trace "$blob" --rays "$rays" --threads 1 --one-at-a-time $flag 2> /dev/null)
+    echo "{\"who\":\"kiln-one-at-a-time\",\"query\":\"$q\",\"threads\":1,\"r\":$json}" >> "$log"
   done
 done
 
@@ -212,6 +216,11 @@ for emb in ("embree-robust", "embree-default"):
             cells.append(f"{a[0] / b[0]:.2f}" if a and b else "n/a")
         label = f"kiln {t} thread{'s' if t > 1 else ''} / {emb} 1 thread"
         print(f"| {label} | {cells[0]} | {cells[1]} |")
+    cells = []
+    for q in ("closest", "any"):
+        a, b = mr(("kiln-one-at-a-time", q, 1)), mr((emb, q, 1))
+        cells.append(f"{a[0] / b[0]:.2f}" if a and b else "n/a")
+    print(f"| kiln 1 thread, one ray at a time / {emb} 1 thread | {cells[0]} | {cells[1]} |")
 for q in ("closest", "any"):
     a, b = mr(("kiln", q, 2)), mr(("kiln", q, 1))
     if a and b:

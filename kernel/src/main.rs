@@ -135,6 +135,11 @@ enum Command {
         /// No timing line on stderr.
         #[arg(short, long)]
         quiet: bool,
+        /// Trace each ray to the end before starting the next (as a renderer's
+        /// queries are), instead of interleaving eight rays per thread so
+        /// that their memory waits overlap. Same hits, for timing.
+        #[arg(long)]
+        one_at_a_time: bool,
     },
     /// Render at increasing samples per pixel and measure the error against
     /// a reference: a CSV of time and error per level, and a log-log plot.
@@ -167,6 +172,7 @@ struct TraceArgs<'a> {
     threads: Option<u32>,
     out: Option<&'a Path>,
     quiet: bool,
+    one_at_a_time: bool,
 }
 
 fn trace(a: &TraceArgs) -> ExitCode {
@@ -211,7 +217,8 @@ fn trace(a: &TraceArgs) -> ExitCode {
         std::hint::black_box(kernel::trace::trace_one(&accel, ray, query));
         first.first_ray = Some(start.elapsed());
     }
-    let traced = match kernel::trace::trace(&accel, &rays, query, a.threads.map(|n| n as usize)) {
+    let threads = a.threads.map(|n| n as usize);
+    let traced = match kernel::trace::trace_with(&accel, &rays, query, threads, !a.one_at_a_time) {
         Ok(t) => t,
         Err(e) => return fail(e, 1),
     };
@@ -223,9 +230,10 @@ fn trace(a: &TraceArgs) -> ExitCode {
     println!("{}", traced.json());
     if !a.quiet {
         eprintln!(
-            "kernel trace: {} {} over {} triangles on {} thread{}; {}",
+            "kernel trace: {} {}{} over {} triangles on {} thread{}; {}",
             accel.name(),
             if a.any_hit { "any-hit" } else { "closest-hit" },
+            if a.one_at_a_time { " (one at a time)" } else { "" },
             blob.triangles.len(),
             traced.threads,
             if traced.threads == 1 { "" } else { "s" },
@@ -414,6 +422,7 @@ fn main() -> ExitCode {
                 threads,
                 out,
                 quiet,
+                one_at_a_time,
             }),
             _,
             _,
@@ -424,6 +433,7 @@ fn main() -> ExitCode {
             threads: *threads,
             out: out.as_deref(),
             quiet: *quiet,
+            one_at_a_time: *one_at_a_time,
         }),
         (Some(Command::Converge(args)), _, _) => match kernel::converge::run(args) {
             Ok(()) => ExitCode::SUCCESS,

@@ -36,8 +36,12 @@
 //! checksum and every number) and tracing one ray.
 //!
 //! With one thread the rays are traced in order on the calling thread; with
-//! more, in chunks on a local rayon pool. The results do not depend on the
-//! thread count.
+//! more, in chunks on a local rayon pool. Either way each thread traces its
+//! rays through the batch queries ([`Intersector::closest_hits`]), which
+//! interleave eight rays so that their cache misses overlap;
+//! `--one-at-a-time` ([`trace_with`]) traces each ray to the end before
+//! the next, as a renderer's single queries do. The results depend neither
+//! on the thread count nor on the mode.
 
 use crate::geometry::{Intersector, Ray};
 use glam::Vec3;
@@ -209,9 +213,21 @@ pub fn trace_one<I: Intersector + ?Sized>(accel: &I, ray: &Ray, query: Query) ->
 }
 
 /// Traces a chunk of rays through the batch queries (which interleave
-/// rays), in slices of `BATCH`.
-fn trace_chunk<I: Intersector + ?Sized>(accel: &I, rays: &[Ray], out: &mut [RayHit], query: Query) {
+/// rays), in slices of `BATCH`, or one ray at a time.
+fn trace_chunk<I: Intersector + ?Sized>(
+    accel: &I,
+    rays: &[Ray],
+    out: &mut [RayHit],
+    query: Query,
+    interleave: bool,
+) {
     const BATCH: usize = 256;
+    if !interleave {
+        for (ray, hit) in rays.iter().zip(out) {
+            *hit = trace_one(accel, ray, query);
+        }
+        return;
+    }
     for (rays, out) in rays.chunks(BATCH).zip(out.chunks_mut(BATCH)) {
         match query {
             Query::Closest => {
@@ -239,13 +255,25 @@ fn trace_chunk<I: Intersector + ?Sized>(accel: &I, rays: &[Ray], out: &mut [RayH
     }
 }
 
-/// Traces every ray with `threads` threads (`None`: one per core). Only the
-/// loop over the rays is timed.
+/// Traces every ray with `threads` threads (`None`: one per core), rays
+/// interleaved. Only the loop over the rays is timed.
 pub fn trace<I: Intersector + ?Sized>(
     accel: &I,
     rays: &[Ray],
     query: Query,
     threads: Option<usize>,
+) -> Result<Traced, TraceError> {
+    trace_with(accel, rays, query, threads, true)
+}
+
+/// [`trace`], with the rays interleaved (`interleave`) or each traced to
+/// the end before the next.
+pub fn trace_with<I: Intersector + ?Sized>(
+    accel: &I,
+    rays: &[Ray],
+    query: Query,
+    threads: Option<usize>,
+    interleave: bool,
 ) -> Result<Traced, TraceError> {
     let threads = threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -253,7 +281,7 @@ pub fn trace<I: Intersector + ?Sized>(
     let mut hits = vec![RayHit::MISS; rays.len()];
     let elapsed = if threads == 1 {
         let start = Instant::now();
-        trace_chunk(accel, rays, &mut hits, query);
+        trace_chunk(accel, rays, &mut hits, query, interleave);
         start.elapsed()
     } else {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -269,7 +297,7 @@ pub fn trace<I: Intersector + ?Sized>(
             let start = Instant::now();
             hits.par_chunks_mut(CHUNK)
                 .zip(rays.par_chunks(CHUNK))
-                .for_each(|(out, rays)| trace_chunk(accel, rays, out, query));
+                .for_each(|(out, rays)| trace_chunk(accel, rays, out, query, interleave));
             start.elapsed()
         })
     };
@@ -401,6 +429,10 @@ mod tests {
             let t: Vec<f32> = a.hits.iter().map(|h| h.t).collect();
             assert_eq!(t, [0.0, f32::INFINITY, 0.0, f32::INFINITY]);
             assert!(a.hits.iter().all(|h| h.tri == NO_TRIANGLE));
+            for (query, batch) in [(Query::Closest, &c), (Query::Any, &a)] {
+                let single = trace_with(&accel, &rays, query, Some(threads), false).unwrap();
+                assert_eq!(single.hits, batch.hits, "{query:?} one at a time");
+            }
         }
     }
 
