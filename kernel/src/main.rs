@@ -233,7 +233,11 @@ fn trace(a: &TraceArgs) -> ExitCode {
             "kernel trace: {} {}{} over {} triangles on {} thread{}; {}",
             accel.name(),
             if a.any_hit { "any-hit" } else { "closest-hit" },
-            if a.one_at_a_time { " (one at a time)" } else { "" },
+            if a.one_at_a_time {
+                " (one at a time)"
+            } else {
+                ""
+            },
             blob.triangles.len(),
             traced.threads,
             if traced.threads == 1 { "" } else { "s" },

@@ -754,7 +754,7 @@ trait Walk {
 
 /// Runs one ray to the end.
 #[inline(always)]
-fn run<W: Walk>(mut w: W, ray: &Ray, t_max: f32) -> W::Out {
+fn run<W: Walk>(w: &mut W, ray: &Ray, t_max: f32) -> W::Out {
     if let Some(out) = w.start(ray, t_max) {
         return out;
     }
@@ -1071,12 +1071,14 @@ fn closest<B: ChildBoxes, N: WideNode>(
     ray: &Ray,
     t_max: f32,
 ) -> Option<Hit> {
-    run(ClosestWalk::<B, N>::new(bvh), ray, t_max)
+    let mut w = ClosestWalk::<B, N>::new(bvh);
+    run(&mut w, ray, t_max)
 }
 
 #[inline(always)]
 fn any<B: ChildBoxes, N: WideNode>(bvh: &Wide4Intersector<N>, ray: &Ray, t_max: f32) -> bool {
-    run(AnyWalk::<B, N>::new(bvh), ray, t_max)
+    let mut w = AnyWalk::<B, N>::new(bvh);
+    run(&mut w, ray, t_max)
 }
 
 #[inline(always)]
