@@ -228,18 +228,23 @@ fn trace_chunk<I: Intersector + ?Sized>(
         }
         return;
     }
+    let mut queries = [(Ray::new(Vec3::ZERO, Vec3::Z), f32::INFINITY); BATCH];
     for (rays, out) in rays.chunks(BATCH).zip(out.chunks_mut(BATCH)) {
+        for (q, ray) in queries.iter_mut().zip(rays) {
+            q.0 = *ray;
+        }
+        let queries = &queries[..rays.len()];
         match query {
             Query::Closest => {
                 let mut hits = [None; BATCH];
-                accel.closest_hits(rays, f32::INFINITY, &mut hits);
+                accel.closest_hits(queries, &mut hits);
                 for (o, h) in out.iter_mut().zip(hits) {
                     *o = h.map_or(RayHit::MISS, |h| RayHit { t: h.t, tri: h.tri });
                 }
             }
             Query::Any => {
                 let mut hits = [false; BATCH];
-                accel.any_hits(rays, f32::INFINITY, &mut hits);
+                accel.any_hits(queries, &mut hits);
                 for (o, h) in out.iter_mut().zip(hits) {
                     *o = if h {
                         RayHit {

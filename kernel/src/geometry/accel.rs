@@ -34,18 +34,19 @@ pub trait Intersector: Sync {
     /// Whether anything is hit with `t` in `(0, t_max]` (shadow rays); stops
     /// at the first hit.
     fn any_hit(&self, ray: &Ray, t_max: f32) -> bool;
-    /// [`Intersector::closest_hit`] for each ray, into `out[i]` (the first
-    /// `min(rays.len(), out.len())`). Intersectors that wait on memory
-    /// interleave the rays; the answers are those of one ray at a time.
-    fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
-        for (ray, o) in rays.iter().zip(out) {
-            *o = self.closest_hit(ray, t_max);
+    /// [`Intersector::closest_hit`] for each `(ray, t_max)`, into `out[i]`
+    /// (the first `min(rays.len(), out.len())`). Intersectors that wait on
+    /// memory interleave the rays; the answers are those of one ray at a
+    /// time.
+    fn closest_hits(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
+        for ((ray, t_max), o) in rays.iter().zip(out) {
+            *o = self.closest_hit(ray, *t_max);
         }
     }
     /// [`Intersector::any_hit`] for each ray, as [`Intersector::closest_hits`].
-    fn any_hits(&self, rays: &[Ray], t_max: f32, out: &mut [bool]) {
-        for (ray, o) in rays.iter().zip(out) {
-            *o = self.any_hit(ray, t_max);
+    fn any_hits(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
+        for ((ray, t_max), o) in rays.iter().zip(out) {
+            *o = self.any_hit(ray, *t_max);
         }
     }
 }
@@ -365,23 +366,23 @@ impl Intersector for Accel<'_> {
         }
     }
 
-    fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
+    fn closest_hits(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
         match self {
-            Accel::Linear(i) => i.closest_hits(rays, t_max, out),
-            Accel::Bvh(i) => i.closest_hits(rays, t_max, out),
-            Accel::Bvh4(i) => i.closest_hits(rays, t_max, out),
-            Accel::Bvh4Q(i) => i.closest_hits(rays, t_max, out),
-            Accel::Bvh8Q(i) => i.closest_hits(rays, t_max, out),
+            Accel::Linear(i) => i.closest_hits(rays, out),
+            Accel::Bvh(i) => i.closest_hits(rays, out),
+            Accel::Bvh4(i) => i.closest_hits(rays, out),
+            Accel::Bvh4Q(i) => i.closest_hits(rays, out),
+            Accel::Bvh8Q(i) => i.closest_hits(rays, out),
         }
     }
 
-    fn any_hits(&self, rays: &[Ray], t_max: f32, out: &mut [bool]) {
+    fn any_hits(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
         match self {
-            Accel::Linear(i) => i.any_hits(rays, t_max, out),
-            Accel::Bvh(i) => i.any_hits(rays, t_max, out),
-            Accel::Bvh4(i) => i.any_hits(rays, t_max, out),
-            Accel::Bvh4Q(i) => i.any_hits(rays, t_max, out),
-            Accel::Bvh8Q(i) => i.any_hits(rays, t_max, out),
+            Accel::Linear(i) => i.any_hits(rays, out),
+            Accel::Bvh(i) => i.any_hits(rays, out),
+            Accel::Bvh4(i) => i.any_hits(rays, out),
+            Accel::Bvh4Q(i) => i.any_hits(rays, out),
+            Accel::Bvh8Q(i) => i.any_hits(rays, out),
         }
     }
 }

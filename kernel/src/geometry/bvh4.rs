@@ -270,28 +270,28 @@ impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
         any::<Scalar, N>(self, ray, t_max)
     }
 
-    fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
+    fn closest_hits(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
         #[cfg(target_arch = "x86_64")]
         match self.simd {
             // Safety: `simd` is `Sse41` only if the CPU has SSE4.1.
-            Simd::Sse41 => return unsafe { x86::closest_batch_sse41(self, rays, t_max, out) },
+            Simd::Sse41 => return unsafe { x86::closest_batch_sse41(self, rays, out) },
             // Safety: `simd` is `Avx2` only if the CPU has AVX2.
-            Simd::Avx2 => return unsafe { x86::closest_batch_avx2(self, rays, t_max, out) },
+            Simd::Avx2 => return unsafe { x86::closest_batch_avx2(self, rays, out) },
             Simd::Scalar => {}
         }
-        closest_batch::<Scalar, N>(self, rays, t_max, out)
+        closest_batch::<Scalar, N>(self, rays, out)
     }
 
-    fn any_hits(&self, rays: &[Ray], t_max: f32, out: &mut [bool]) {
+    fn any_hits(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
         #[cfg(target_arch = "x86_64")]
         match self.simd {
             // Safety: `simd` is `Sse41` only if the CPU has SSE4.1.
-            Simd::Sse41 => return unsafe { x86::any_batch_sse41(self, rays, t_max, out) },
+            Simd::Sse41 => return unsafe { x86::any_batch_sse41(self, rays, out) },
             // Safety: `simd` is `Avx2` only if the CPU has AVX2.
-            Simd::Avx2 => return unsafe { x86::any_batch_avx2(self, rays, t_max, out) },
+            Simd::Avx2 => return unsafe { x86::any_batch_avx2(self, rays, out) },
             Simd::Scalar => {}
         }
-        any_batch::<Scalar, N>(self, rays, t_max, out)
+        any_batch::<Scalar, N>(self, rays, out)
     }
 }
 
@@ -617,11 +617,10 @@ mod x86 {
     #[target_feature(enable = "sse4.1")]
     pub(super) unsafe fn closest_batch_sse41<N: WideNode>(
         b: &Wide4Intersector<N>,
-        rays: &[Ray],
-        t_max: f32,
+        rays: &[(Ray, f32)],
         out: &mut [Option<Hit>],
     ) {
-        closest_batch::<Sse, N>(b, rays, t_max, out)
+        closest_batch::<Sse, N>(b, rays, out)
     }
 
     /// # Safety
@@ -629,11 +628,10 @@ mod x86 {
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn closest_batch_avx2<N: WideNode>(
         b: &Wide4Intersector<N>,
-        rays: &[Ray],
-        t_max: f32,
+        rays: &[(Ray, f32)],
         out: &mut [Option<Hit>],
     ) {
-        closest_batch::<Avx2, N>(b, rays, t_max, out)
+        closest_batch::<Avx2, N>(b, rays, out)
     }
 
     /// # Safety
@@ -641,11 +639,10 @@ mod x86 {
     #[target_feature(enable = "sse4.1")]
     pub(super) unsafe fn any_batch_sse41<N: WideNode>(
         b: &Wide4Intersector<N>,
-        rays: &[Ray],
-        t_max: f32,
+        rays: &[(Ray, f32)],
         out: &mut [bool],
     ) {
-        any_batch::<Sse, N>(b, rays, t_max, out)
+        any_batch::<Sse, N>(b, rays, out)
     }
 
     /// # Safety
@@ -653,11 +650,10 @@ mod x86 {
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn any_batch_avx2<N: WideNode>(
         b: &Wide4Intersector<N>,
-        rays: &[Ray],
-        t_max: f32,
+        rays: &[(Ray, f32)],
         out: &mut [bool],
     ) {
-        any_batch::<Avx2, N>(b, rays, t_max, out)
+        any_batch::<Avx2, N>(b, rays, out)
     }
 
     /// # Safety
@@ -771,17 +767,18 @@ fn run<W: Walk>(w: &mut W, ray: &Ray, t_max: f32) -> W::Out {
 /// overlap four chains of misses.
 const LANES: usize = 8;
 
-/// Traces `rays` with `LANES` walkers, each taking the next ray when its
-/// own is done; `out[i]` is ray `i`'s answer, the same as [`run`] gives.
+/// Traces `rays` (each with its `t_max`) with `LANES` walkers, each taking
+/// the next ray when its own is done; `out[i]` is ray `i`'s answer, the
+/// same as [`run`] gives.
 #[inline(always)]
-fn interleave<W: Walk>(walkers: &mut [W; LANES], rays: &[Ray], t_max: f32, out: &mut [W::Out]) {
+fn interleave<W: Walk>(walkers: &mut [W; LANES], rays: &[(Ray, f32)], out: &mut [W::Out]) {
     let n = rays.len().min(out.len());
     let mut next = 0usize;
     // The ray each walker is on (`usize::MAX`: none).
     let mut on = [usize::MAX; LANES];
     let mut live = 0usize;
     for (w, on) in walkers.iter_mut().zip(&mut on) {
-        live += refill(w, on, &mut next, &rays[..n], t_max, out) as usize;
+        live += refill(w, on, &mut next, &rays[..n], out) as usize;
     }
     while live > 0 {
         for (w, on) in walkers.iter_mut().zip(&mut on) {
@@ -790,7 +787,7 @@ fn interleave<W: Walk>(walkers: &mut [W; LANES], rays: &[Ray], t_max: f32, out: 
             }
             if let Some(o) = w.step() {
                 out[*on] = o;
-                if !refill(w, on, &mut next, &rays[..n], t_max, out) {
+                if !refill(w, on, &mut next, &rays[..n], out) {
                     live -= 1;
                 }
             }
@@ -805,14 +802,13 @@ fn refill<W: Walk>(
     w: &mut W,
     on: &mut usize,
     next: &mut usize,
-    rays: &[Ray],
-    t_max: f32,
+    rays: &[(Ray, f32)],
     out: &mut [W::Out],
 ) -> bool {
     while *next < rays.len() {
         let i = *next;
         *next += 1;
-        match w.start(&rays[i], t_max) {
+        match w.start(&rays[i].0, rays[i].1) {
             Some(o) => out[i] = o,
             None => {
                 *on = i;
@@ -1084,23 +1080,21 @@ fn any<B: ChildBoxes, N: WideNode>(bvh: &Wide4Intersector<N>, ray: &Ray, t_max: 
 #[inline(always)]
 fn closest_batch<B: ChildBoxes, N: WideNode>(
     bvh: &Wide4Intersector<N>,
-    rays: &[Ray],
-    t_max: f32,
+    rays: &[(Ray, f32)],
     out: &mut [Option<Hit>],
 ) {
     let mut w = [(); LANES].map(|_| ClosestWalk::<B, N>::new(bvh));
-    interleave(&mut w, rays, t_max, out);
+    interleave(&mut w, rays, out);
 }
 
 #[inline(always)]
 fn any_batch<B: ChildBoxes, N: WideNode>(
     bvh: &Wide4Intersector<N>,
-    rays: &[Ray],
-    t_max: f32,
+    rays: &[(Ray, f32)],
     out: &mut [bool],
 ) {
     let mut w = [(); LANES].map(|_| AnyWalk::<B, N>::new(bvh));
-    interleave(&mut w, rays, t_max, out);
+    interleave(&mut w, rays, out);
 }
 
 #[cfg(test)]
@@ -1223,20 +1217,19 @@ mod tests {
             // The batch queries (interleaved rays) give the same answers,
             // also for rays that need no traversal and for batches shorter
             // than the number of lanes.
-            let mut batch: Vec<Ray> = rays.iter().map(|(r, _)| *r).collect();
-            batch.insert(batch.len() / 2, Ray::new(Vec3::ONE, Vec3::ZERO));
-            batch.insert(1, Ray::new(Vec3::ZERO, Vec3::splat(f32::NAN)));
-            for t_max in [f32::INFINITY, 3.0] {
-                for rays in [&batch[..], &batch[..3], &batch[..0]] {
-                    let mut closest = vec![None; rays.len()];
-                    let mut any = vec![false; rays.len()];
-                    bvh.closest_hits(rays, t_max, &mut closest);
-                    bvh.any_hits(rays, t_max, &mut any);
-                    for (i, ray) in rays.iter().enumerate() {
-                        let what = format!("{} batch ray {i} {ray:?} t_max {t_max}", simd.name());
-                        assert_eq!(closest[i], lin.closest_hit(ray, t_max), "{what}");
-                        assert_eq!(any[i], lin.any_hit(ray, t_max), "{what}");
-                    }
+            let mut batch = rays.to_vec();
+            batch.insert(batch.len() / 2, (Ray::new(Vec3::ONE, Vec3::ZERO), 1.0));
+            batch.insert(1, (Ray::new(Vec3::ZERO, Vec3::splat(f32::NAN)), 1.0));
+            let unbounded: Vec<_> = batch.iter().map(|&(r, _)| (r, f32::INFINITY)).collect();
+            for rays in [&batch[..], &unbounded[..], &batch[..3], &batch[..0]] {
+                let mut closest = vec![None; rays.len()];
+                let mut any = vec![false; rays.len()];
+                bvh.closest_hits(rays, &mut closest);
+                bvh.any_hits(rays, &mut any);
+                for (i, (ray, t_max)) in rays.iter().enumerate() {
+                    let what = format!("{} batch ray {i} {ray:?} t_max {t_max}", simd.name());
+                    assert_eq!(closest[i], lin.closest_hit(ray, *t_max), "{what}");
+                    assert_eq!(any[i], lin.any_hit(ray, *t_max), "{what}");
                 }
             }
         }
