@@ -539,3 +539,55 @@ fn the_image_does_not_depend_on_the_thread_count() {
     let other = render_xml(&xml, &[], &seeded(12));
     assert_ne!(one.image, other.image, "the seed changes the samples");
 }
+
+/// Path tracing traces a wavefront of paths through the intersector's
+/// batch queries, which interleave rays on scenes large enough to wait on
+/// memory (this one: 20,480 triangles, over the threshold). Tracing each
+/// ray alone gives the same image and counts, at every thread count.
+#[test]
+fn interleaved_and_one_at_a_time_tracing_give_the_same_image() {
+    let mut m = icosphere(5);
+    for f in &mut m.f {
+        f.swap(1, 2);
+    }
+    assert!(m.f.len() > 16 * 1024);
+    let xml = format!(
+        r#"<scene>
+  <camera eye="0 0 0" view="0.3 0.2 1" fov="90" width="16" height="12"/>
+  <renderer type="pathtracing" samplesPerPixel="3"/>
+  <intersector type="bvh"/>
+  <light type="point" position="0.2 -0.3 0.1" power="2"/>
+  <light type="area" power="3">
+    <material><diffuse><albedo value="0.4"/></diffuse><phong><albedo value="0.3"/><sharpness value="30"/></phong></material>
+    <triangleMesh>{mesh}</triangleMesh>
+  </light>
+</scene>"#,
+        mesh = m.xml()
+    );
+    let at = |threads, one_at_a_time| {
+        render_xml(
+            &xml,
+            &[],
+            &RenderOptions {
+                seed: 5,
+                threads: Some(threads),
+                one_at_a_time,
+                ..Default::default()
+            },
+        )
+    };
+    let base = at(1, true);
+    assert_finite(&base.image);
+    assert!(base.stats.shadow_rays > 0 && base.stats.bounce_rays > 0);
+    for (threads, one) in [(1, false), (2, false), (2, true)] {
+        let other = at(threads, one);
+        assert_eq!(
+            other.image, base.image,
+            "{threads} threads, one at a time: {one}"
+        );
+        assert_eq!(
+            other.stats, base.stats,
+            "{threads} threads, one at a time: {one}"
+        );
+    }
+}

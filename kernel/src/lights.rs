@@ -328,8 +328,32 @@ pub fn direct_v<V: Variant, I: Intersector>(
     stats: &mut DirectStats,
 ) -> Vec3 {
     let mut sum = Vec3::ZERO;
+    direct_samples_v::<V>(blob, sp, bsdf, mis, rng, stats, |c, shadow, t_max| {
+        if !accel.any_hit(&shadow, t_max) {
+            sum += c;
+        }
+    });
+    sum
+}
+
+/// The light samples of [`direct_v`], each with its shadow ray, before
+/// any is traced: `shadow(c, ray, t_max)` is called, light by light, for
+/// every contribution `c` that counts if `ray` is unoccluded in
+/// `(0, t_max]` (and `stats.shadow_rays` counts them). [`direct_v`] is
+/// the sum of the unoccluded `c` in this order; a renderer that traces the
+/// shadow rays of many paths together gets the same sum.
+#[inline]
+pub fn direct_samples_v<V: Variant>(
+    blob: &Blob,
+    sp: &SurfacePoint,
+    bsdf: &Bsdf,
+    mis: Option<LobeSet>,
+    rng: &mut Rng,
+    stats: &mut DirectStats,
+    mut shadow: impl FnMut(Vec3, Ray, f32),
+) {
     if bsdf.is_black() {
-        return sum;
+        return;
     }
     for light in &blob.manifest.lights {
         let u = [rng.uniform(), rng.uniform(), rng.uniform()];
@@ -360,11 +384,8 @@ pub fn direct_v<V: Variant, I: Intersector>(
             continue;
         }
         stats.shadow_rays += 1;
-        if !accel.any_hit(&s.shadow, s.t_max) {
-            sum += c;
-        }
+        shadow(c, s.shadow, s.t_max);
     }
-    sum
 }
 
 #[cfg(test)]

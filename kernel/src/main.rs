@@ -82,6 +82,11 @@ struct Cli {
     /// that cannot render the scene is replaced, with a warning).
     #[arg(long, value_name = "NAME", value_parser = variant_name)]
     variant: Option<kernel::variant::VariantId>,
+    /// Path tracing: trace each ray to the end before the next instead of
+    /// interleaving the rays of a batch of paths so that their memory
+    /// waits overlap (for timing; the image is the same bit for bit).
+    #[arg(long)]
+    one_at_a_time: bool,
 }
 
 fn variant_name(s: &str) -> Result<kernel::variant::VariantId, String> {
@@ -336,6 +341,7 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
         spp: cli.spp,
         progress: !cli.quiet && std::io::stderr().is_terminal(),
         variant: cli.variant,
+        one_at_a_time: cli.one_at_a_time,
     };
     let out = match kernel::render::render(&blob, &opts) {
         Ok(o) => o,

@@ -696,6 +696,20 @@ fn prefetch<T>(p: *const T, lines: usize) {
     let _ = (p, lines);
 }
 
+/// Asks the cache for the lines of `records[i]` (nothing if `i` is out of
+/// range): for a renderer that knows which records it will read next.
+#[inline(always)]
+pub fn prefetch_record<T>(records: &[T], i: usize) {
+    if let Some(r) = records.get(i) {
+        let p = r as *const T as *const u8;
+        let lead = p as usize % 64;
+        prefetch(
+            p.wrapping_sub(lead),
+            (lead + std::mem::size_of::<T>()).div_ceil(64),
+        );
+    }
+}
+
 /// Prefetches the record a hit child slot points at: a node's two lines,
 /// or the lines of a leaf's triangles.
 #[inline(always)]
@@ -766,6 +780,12 @@ fn run<W: Walk>(w: &mut W, ray: &Ray, t_max: f32) -> W::Out {
 /// triangles miss the cache), so a single ray leaves the core idle; four
 /// overlap four chains of misses.
 const LANES: usize = 8;
+
+/// Scenes with at most this many triangles stay in the caches (36 bytes
+/// each, with their nodes well under a megabyte), so there is no wait to
+/// overlap: the batch queries trace their rays one at a time, which is
+/// cheaper there than switching between walkers.
+const INTERLEAVE_FROM: usize = 16 * 1024;
 
 /// Traces `rays` (each with its `t_max`) with `LANES` walkers, each taking
 /// the next ray when its own is done; `out[i]` is ray `i`'s answer, the
@@ -1083,6 +1103,13 @@ fn closest_batch<B: ChildBoxes, N: WideNode>(
     rays: &[(Ray, f32)],
     out: &mut [Option<Hit>],
 ) {
+    if bvh.triangles.len() <= INTERLEAVE_FROM {
+        let mut w = ClosestWalk::<B, N>::new(bvh);
+        for ((ray, t_max), o) in rays.iter().zip(out) {
+            *o = run(&mut w, ray, *t_max);
+        }
+        return;
+    }
     let mut w = [(); LANES].map(|_| ClosestWalk::<B, N>::new(bvh));
     interleave(&mut w, rays, out);
 }
@@ -1093,6 +1120,13 @@ fn any_batch<B: ChildBoxes, N: WideNode>(
     rays: &[(Ray, f32)],
     out: &mut [bool],
 ) {
+    if bvh.triangles.len() <= INTERLEAVE_FROM {
+        let mut w = AnyWalk::<B, N>::new(bvh);
+        for ((ray, t_max), o) in rays.iter().zip(out) {
+            *o = run(&mut w, ray, *t_max);
+        }
+        return;
+    }
     let mut w = [(); LANES].map(|_| AnyWalk::<B, N>::new(bvh));
     interleave(&mut w, rays, out);
 }

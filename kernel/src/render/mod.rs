@@ -36,6 +36,9 @@ pub struct RenderOptions {
     /// Forces a render variant (default: the narrowest that handles the
     /// scene's features, [`crate::variant::pick`]).
     pub variant: Option<VariantId>,
+    /// Path tracing traces each ray to the end before the next, instead of
+    /// a wavefront's rays together (same image; for timing).
+    pub one_at_a_time: bool,
 }
 
 /// Counts of one render.
@@ -150,7 +153,11 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
         let start = Instant::now();
         let (image, stats) = crate::with_variant!(variant, V => match path_config {
             None => render_tiles(&scene, opts, raycasting::Raycaster::<V>::new(&scene, opts.seed)),
-            Some(c) => render_tiles(&scene, opts, path::PathTracer::<V>::new(&scene, opts.seed, c)),
+            Some(c) => render_tiles(
+                &scene,
+                opts,
+                path::PathTracer::<V>::new(&scene, opts.seed, c).one_at_a_time(opts.one_at_a_time),
+            ),
         });
         (image, stats, start.elapsed(), rayon::current_num_threads())
     };
@@ -197,12 +204,28 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
     })
 }
 
-/// A renderer as the tile driver sees it: radiance for one pixel.
+/// A renderer as the tile driver sees it: radiance for one pixel, or for
+/// a span of a row at once.
 pub trait PixelRenderer: Sync {
     /// Per-thread scratch space, reused from pixel to pixel.
     type Scratch: Default;
     /// The pixel's value (any value; the driver guards non-finite ones).
     fn pixel(&self, x: u32, y: u32, scratch: &mut Self::Scratch, stats: &mut RenderStats) -> Vec3;
+    /// The values of pixels `xs` of row `y`, appended to `out` in order:
+    /// each what [`PixelRenderer::pixel`] gives. Renderers that trace the
+    /// span's rays together override it.
+    fn span(
+        &self,
+        y: u32,
+        xs: std::ops::Range<u32>,
+        scratch: &mut Self::Scratch,
+        stats: &mut RenderStats,
+        out: &mut Vec<Vec3>,
+    ) {
+        for x in xs {
+            out.push(self.pixel(x, y, scratch, stats));
+        }
+    }
 }
 
 const TILE: u32 = 16;
@@ -235,14 +258,12 @@ pub fn render_tiles<R: PixelRenderer>(
             let mut stats = RenderStats::default();
             let mut px = Vec::with_capacity((TILE * TILE) as usize);
             for y in y0..(y0 + TILE).min(h) {
-                for x in x0..(x0 + TILE).min(w) {
-                    let v = renderer.pixel(x, y, scratch, &mut stats);
-                    px.push(if v.is_finite() {
-                        v
-                    } else {
-                        stats.nonfinite_samples += 1;
-                        Vec3::ZERO
-                    });
+                renderer.span(y, x0..(x0 + TILE).min(w), scratch, &mut stats, &mut px);
+            }
+            for v in &mut px {
+                if !v.is_finite() {
+                    stats.nonfinite_samples += 1;
+                    *v = Vec3::ZERO;
                 }
             }
             bar.inc(1);

@@ -29,10 +29,21 @@
 //! sampling keeps weight 1. The emission the camera ray sees directly is
 //! counted in full, and is `L` whatever the attenuation; emission reached
 //! from a surface is `L d^2 / att(d)`, as light sampling has it.
+//!
+//! **Wavefront.** The samples of a row span of a tile (up to 256 at a time)
+//! are traced together, round by round: the next ray of every live path in
+//! one batch query ([`Intersector::closest_hits`], which interleaves rays
+//! on scenes large enough to wait on memory), the records of every hit
+//! prefetched, every path shaded (its light samples queued with their
+//! contributions), then every shadow ray in one batch. Each path draws the
+//! same numbers in the same order as alone and its sums are formed in the
+//! same order, so the image does not depend on the batching, the thread
+//! count, or `--one-at-a-time` (which traces each ray alone).
 
 use super::{PixelRenderer, RenderStats};
-use crate::geometry::{spawn_ray, Intersector};
-use crate::lights::{direct_v, emitted, emitted_along, DirectStats};
+use crate::geometry::bvh4::prefetch_record;
+use crate::geometry::{spawn_ray, Hit, Intersector, Ray};
+use crate::lights::{direct_samples_v, emitted, emitted_along, DirectStats};
 use crate::sampling::{mix64, power_heuristic, r2, Rng};
 use crate::scene::Scene;
 use crate::shading::{Bsdf, LobeSet, SurfacePoint};
@@ -93,6 +104,7 @@ pub struct PathTracer<'s, 'a, V: Variant> {
     /// Whether hitting the safety cap is what stopped a path (pathtracing),
     /// rather than the renderer's own depth.
     capped: bool,
+    one_at_a_time: bool,
 }
 
 impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
@@ -104,111 +116,285 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             seed,
             config,
             capped,
+            one_at_a_time: false,
         }
     }
 
-    /// One sample's radiance along `ray`.
-    fn radiance(
+    /// Traces a wavefront's rays one at a time instead of through the
+    /// intersector's batch queries (same image; for timing).
+    pub fn one_at_a_time(self, yes: bool) -> Self {
+        PathTracer {
+            one_at_a_time: yes,
+            ..self
+        }
+    }
+
+    /// Shades the hit of path `p`'s ray (`None`: it left the scene): adds
+    /// the emission met, appends the hit's light samples to `shadows` (their
+    /// sum is added to `p.l` once they are traced, see [`Path::direct`]),
+    /// and samples the continuation. `false` when the path ends here.
+    fn shade(
         &self,
-        mut ray: crate::geometry::Ray,
-        rng: &mut Rng,
+        p: &mut Path,
+        hit: Option<Hit>,
         bsdf: &mut Bsdf,
         stats: &mut RenderStats,
-    ) -> Vec3 {
+        shadows: &mut Shadows,
+    ) -> bool {
         let s = self.scene;
         let cfg = &self.config;
-        let mut l = Vec3::ZERO;
-        let mut beta = Vec3::ONE;
-        // The density of the continuation that produced `ray` (None for
-        // the camera ray, whose emission counts in full).
-        let mut prev_pdf: Option<f32> = None;
-        let mut prev_p = ray.o;
-        let mut depth = 0u32;
-        while let Some(hit) = s.accel.closest_hit(&ray, f32::INFINITY) {
-            let sp = SurfacePoint::new_in::<V>(s.blob, &ray, &hit);
-            match prev_pdf {
-                None => l += beta * emitted(s.blob, &sp),
-                Some(pdf) => {
-                    let d = hit.t * ray.d.length();
-                    if let Some(e) = emitted_along(s.blob, &sp, prev_p, d) {
-                        l += beta * e.radiance * power_heuristic(pdf, e.light_pdf);
-                    }
+        let Some(hit) = hit else {
+            return false;
+        };
+        let ray = p.ray;
+        let sp = SurfacePoint::new_in::<V>(s.blob, &ray, &hit);
+        match p.prev_pdf {
+            None => p.l += p.beta * emitted(s.blob, &sp),
+            Some(pdf) => {
+                let d = hit.t * ray.d.length();
+                if let Some(e) = emitted_along(s.blob, &sp, p.prev_p, d) {
+                    p.l += p.beta * e.radiance * power_heuristic(pdf, e.light_pdf);
                 }
             }
-            // The trailing ray of the last shaded hit only looks for emission.
-            if depth > cfg.max_depth {
-                break;
-            }
-            s.materials.bsdf_in::<V>(&sp, bsdf);
-            if bsdf.is_black() {
-                break;
-            }
-            let last = depth == cfg.max_depth;
-            let continues = !last || cfg.trailing_emission;
-            let can_continue = continues && bsdf.can_sample_v::<V>(cfg.continuation);
-            let mut ds = DirectStats::default();
-            let mis = can_continue.then_some(cfg.continuation);
-            l += beta * direct_v::<V, _>(s.blob, &s.accel, &sp, bsdf, mis, rng, &mut ds);
-            stats.shadow_rays += ds.shadow_rays;
-            stats.guarded += ds.guarded;
-            if !can_continue {
-                break;
-            }
-            let u_lobe = rng.uniform();
-            let u = rng.uniform2();
-            let Some(bs) = bsdf.sample_v::<V>(cfg.continuation, sp.wo, sp.ng, u_lobe, u) else {
-                break;
-            };
-            beta *= bs.weight;
-            if !beta.is_finite() {
-                stats.guarded += 1;
-                break;
-            }
-            if cfg.russian_roulette && depth + 1 > RR_AFTER {
-                let q = beta.max_element().min(1.0);
-                if rng.uniform() >= q {
-                    break;
-                }
-                beta /= q;
-            }
-            if self.capped && depth + 1 == SAFETY_CAP {
-                stats.depth_capped += 1;
-                break;
-            }
-            ray = spawn_ray(sp.p, sp.p_err, sp.ng, bs.wi);
-            prev_pdf = Some(bs.pdf);
-            prev_p = sp.p;
-            stats.bounce_rays += 1;
-            depth += 1;
         }
-        l
+        // The trailing ray of the last shaded hit only looks for emission.
+        if p.depth > cfg.max_depth {
+            return false;
+        }
+        s.materials.bsdf_in::<V>(&sp, bsdf);
+        if bsdf.is_black() {
+            return false;
+        }
+        let last = p.depth == cfg.max_depth;
+        let continues = !last || cfg.trailing_emission;
+        let can_continue = continues && bsdf.can_sample_v::<V>(cfg.continuation);
+        let mut ds = DirectStats::default();
+        let mis = can_continue.then_some(cfg.continuation);
+        let first = shadows.rays.len() as u32;
+        direct_samples_v::<V>(s.blob, &sp, bsdf, mis, &mut p.rng, &mut ds, |c, r, t| {
+            shadows.rays.push((r, t));
+            shadows.contrib.push(c);
+        });
+        p.direct = Some((p.beta, first, shadows.rays.len() as u32));
+        stats.shadow_rays += ds.shadow_rays;
+        stats.guarded += ds.guarded;
+        if !can_continue {
+            return false;
+        }
+        let u_lobe = p.rng.uniform();
+        let u = p.rng.uniform2();
+        let Some(bs) = bsdf.sample_v::<V>(cfg.continuation, sp.wo, sp.ng, u_lobe, u) else {
+            return false;
+        };
+        p.beta *= bs.weight;
+        if !p.beta.is_finite() {
+            stats.guarded += 1;
+            return false;
+        }
+        if cfg.russian_roulette && p.depth + 1 > RR_AFTER {
+            let q = p.beta.max_element().min(1.0);
+            if p.rng.uniform() >= q {
+                return false;
+            }
+            p.beta /= q;
+        }
+        if self.capped && p.depth + 1 == SAFETY_CAP {
+            stats.depth_capped += 1;
+            return false;
+        }
+        p.ray = spawn_ray(sp.p, sp.p_err, sp.ng, bs.wi);
+        p.prev_pdf = Some(bs.pdf);
+        p.prev_p = sp.p;
+        stats.bounce_rays += 1;
+        p.depth += 1;
+        true
+    }
+
+    /// Traces `scratch.paths` to the end as a wavefront: every live path's
+    /// next ray in one batch query, then every shading step (which queues
+    /// the shadow rays), then every shadow ray in one batch, until none is
+    /// left. Each path draws the same numbers in the same order as it would
+    /// alone, and its sums are formed in the same order, so the result is
+    /// the same bit for bit as tracing the paths one by one; the batches let
+    /// the intersector overlap the rays' memory waits.
+    fn trace_paths(&self, scratch: &mut PathScratch, stats: &mut RenderStats) {
+        let accel = &self.scene.accel;
+        let PathScratch {
+            bsdf,
+            paths,
+            live,
+            next,
+            queries,
+            hits,
+            shadows,
+            occluded,
+        } = scratch;
+        live.clear();
+        live.extend(0..paths.len() as u32);
+        while !live.is_empty() {
+            queries.clear();
+            queries.extend(live.iter().map(|&i| (paths[i as usize].ray, f32::INFINITY)));
+            hits.clear();
+            hits.resize(queries.len(), None);
+            if self.one_at_a_time {
+                for ((ray, t_max), h) in queries.iter().zip(hits.iter_mut()) {
+                    *h = accel.closest_hit(ray, *t_max);
+                }
+            } else {
+                accel.closest_hits(queries, hits);
+            }
+            // The records shading reads, for every hit at once, so that
+            // their cache misses overlap.
+            let blob = self.scene.blob;
+            for h in hits.iter().flatten() {
+                let t = h.tri as usize;
+                prefetch_record(blob.triangles, t);
+                prefetch_record(blob.shading, t);
+                prefetch_record(blob.tri_info, t);
+            }
+            shadows.rays.clear();
+            shadows.contrib.clear();
+            next.clear();
+            for (&i, &hit) in live.iter().zip(hits.iter()) {
+                if self.shade(&mut paths[i as usize], hit, bsdf, stats, shadows) {
+                    next.push(i);
+                }
+            }
+            occluded.clear();
+            occluded.resize(shadows.rays.len(), false);
+            if self.one_at_a_time {
+                for ((ray, t_max), o) in shadows.rays.iter().zip(occluded.iter_mut()) {
+                    *o = accel.any_hit(ray, *t_max);
+                }
+            } else {
+                accel.any_hits(&shadows.rays, occluded);
+            }
+            // Every path shaded in this round, continuing or not.
+            for &i in live.iter() {
+                let p = &mut paths[i as usize];
+                if let Some((beta, first, end)) = p.direct.take() {
+                    let (first, end) = (first as usize, end as usize);
+                    let mut sum = Vec3::ZERO;
+                    for (&c, &occ) in shadows.contrib[first..end]
+                        .iter()
+                        .zip(&occluded[first..end])
+                    {
+                        if !occ {
+                            sum += c;
+                        }
+                    }
+                    p.l += beta * sum;
+                }
+            }
+            std::mem::swap(live, next);
+        }
     }
 }
 
-impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
-    type Scratch = Bsdf;
+/// One sample's path in flight.
+#[derive(Clone, Debug)]
+pub struct Path {
+    /// The ray to trace next.
+    ray: Ray,
+    rng: Rng,
+    /// Throughput.
+    beta: Vec3,
+    /// Radiance gathered so far.
+    l: Vec3,
+    /// The density of the continuation that produced `ray` (None for the
+    /// camera ray, whose emission counts in full).
+    prev_pdf: Option<f32>,
+    prev_p: Vec3,
+    depth: u32,
+    /// The direct light of the last shaded hit, waiting for its shadow
+    /// rays: the throughput there and the range of [`Shadows`] entries.
+    direct: Option<(Vec3, u32, u32)>,
+}
 
-    fn pixel(&self, x: u32, y: u32, bsdf: &mut Bsdf, stats: &mut RenderStats) -> Vec3 {
+/// The shadow rays of one round, with the contribution each carries.
+#[derive(Clone, Debug, Default)]
+pub struct Shadows {
+    rays: Vec<(Ray, f32)>,
+    contrib: Vec<Vec3>,
+}
+
+/// A thread's buffers for [`PathTracer`], reused from span to span.
+#[derive(Clone, Debug, Default)]
+pub struct PathScratch {
+    bsdf: Bsdf,
+    paths: Vec<Path>,
+    /// The paths with a ray to trace, and those that go on after this round.
+    live: Vec<u32>,
+    next: Vec<u32>,
+    queries: Vec<(Ray, f32)>,
+    hits: Vec<Option<Hit>>,
+    shadows: Shadows,
+    occluded: Vec<bool>,
+}
+
+/// Paths traced together at most (a span's samples are cut into batches
+/// of this many).
+const WAVEFRONT: usize = 256;
+
+impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
+    type Scratch = PathScratch;
+
+    fn pixel(&self, x: u32, y: u32, scratch: &mut PathScratch, stats: &mut RenderStats) -> Vec3 {
+        let mut out = Vec::with_capacity(1);
+        self.span(y, x..x + 1, scratch, stats, &mut out);
+        out[0]
+    }
+
+    fn span(
+        &self,
+        y: u32,
+        xs: std::ops::Range<u32>,
+        scratch: &mut PathScratch,
+        stats: &mut RenderStats,
+        out: &mut Vec<Vec3>,
+    ) {
         let s = self.scene;
-        let pixel = y as u64 * s.camera.width() as u64 + x as u64;
-        let key = mix64(mix64(self.seed ^ 0xc0ffee) ^ pixel);
-        let offset = [
-            (key >> 40) as f32 * (1.0 / (1u64 << 24) as f32),
-            ((key >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32),
-        ];
-        let mut sum = Vec3::ZERO;
-        for k in 0..self.config.spp {
-            let j = r2(k, offset);
-            let ray = s.camera.ray(x as f64 + j[0] as f64, y as f64 + j[1] as f64);
-            stats.camera_rays += 1;
-            let mut rng = Rng::for_sample(self.seed, pixel, k);
-            let v = self.radiance(ray, &mut rng, bsdf, stats);
-            if v.is_finite() {
-                sum += v;
-            } else {
-                stats.nonfinite_samples += 1;
+        let spp = self.config.spp;
+        // Samples in pixel order, then sample order: (x, k).
+        let mut jobs = xs
+            .clone()
+            .flat_map(|x| (0..spp).map(move |k| (x, k)))
+            .peekable();
+        let mut sums: Vec<Vec3> = vec![Vec3::ZERO; xs.len()];
+        while jobs.peek().is_some() {
+            scratch.paths.clear();
+            let mut owners = Vec::with_capacity(WAVEFRONT);
+            for (x, k) in jobs.by_ref().take(WAVEFRONT) {
+                let pixel = y as u64 * s.camera.width() as u64 + x as u64;
+                let key = mix64(mix64(self.seed ^ 0xc0ffee) ^ pixel);
+                let offset = [
+                    (key >> 40) as f32 * (1.0 / (1u64 << 24) as f32),
+                    ((key >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32),
+                ];
+                let j = r2(k, offset);
+                let ray = s.camera.ray(x as f64 + j[0] as f64, y as f64 + j[1] as f64);
+                stats.camera_rays += 1;
+                scratch.paths.push(Path {
+                    ray,
+                    rng: Rng::for_sample(self.seed, pixel, k),
+                    beta: Vec3::ONE,
+                    l: Vec3::ZERO,
+                    prev_pdf: None,
+                    prev_p: ray.o,
+                    depth: 0,
+                    direct: None,
+                });
+                owners.push((x - xs.start) as usize);
+            }
+            self.trace_paths(scratch, stats);
+            for (p, &o) in scratch.paths.iter().zip(&owners) {
+                if p.l.is_finite() {
+                    sums[o] += p.l;
+                } else {
+                    stats.nonfinite_samples += 1;
+                }
             }
         }
-        sum / self.config.spp as f32
+        out.extend(sums.into_iter().map(|sum| sum / spp as f32));
     }
 }
