@@ -7,11 +7,10 @@
 //! for bit whatever the number of threads. No value that is NaN or infinite
 //! reaches the film: such samples are replaced by black and counted.
 //!
-//! `raycasting` is [`raycasting`]; `recursiveRaytracing` and `pathtracing`
-//! are one path integrator, [`path`], configured per renderer.
+//! The three renderers are one path integrator, [`path`], configured per
+//! renderer (`raycasting`: one hit through each pixel centre).
 
 pub mod path;
-pub mod raycasting;
 
 use crate::film::Image;
 use crate::scene::Scene;
@@ -119,22 +118,16 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
             if opts.spp.is_some_and(|s| s != 1) {
                 warnings.push("--spp is ignored by the raycasting renderer (one ray through each pixel centre)".into());
             }
-            None
+            path::PathConfig::raycasting()
         }
         Renderer::RecursiveRaytracing {
             max_depth,
             samples_per_pixel,
-        } => Some(path::PathConfig::recursive(
-            max_depth,
-            opts.spp.unwrap_or(samples_per_pixel),
-        )),
+        } => path::PathConfig::recursive(max_depth, opts.spp.unwrap_or(samples_per_pixel)),
         Renderer::Pathtracing {
             samples_per_pixel,
             direct_only,
-        } => Some(path::PathConfig::pathtracing(
-            opts.spp.unwrap_or(samples_per_pixel),
-            direct_only,
-        )),
+        } => path::PathConfig::pathtracing(opts.spp.unwrap_or(samples_per_pixel), direct_only),
     };
     let scene = Scene::new(blob)?;
     let variant = match opts.variant {
@@ -151,14 +144,12 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
     };
     let run = || {
         let start = Instant::now();
-        let (image, stats) = crate::with_variant!(variant, V => match path_config {
-            None => render_tiles(&scene, opts, raycasting::Raycaster::<V>::new(&scene, opts.seed)),
-            Some(c) => render_tiles(
-                &scene,
-                opts,
-                path::PathTracer::<V>::new(&scene, opts.seed, c).one_at_a_time(opts.one_at_a_time),
-            ),
-        });
+        let (image, stats) = crate::with_variant!(variant, V => render_tiles(
+            &scene,
+            opts,
+            path::PathTracer::<V>::new(&scene, opts.seed, path_config)
+                .one_at_a_time(opts.one_at_a_time),
+        ));
         (image, stats, start.elapsed(), rayon::current_num_threads())
     };
     let (image, stats, elapsed, threads) = match opts.threads {
@@ -196,7 +187,7 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
         stats,
         elapsed,
         threads,
-        spp: path_config.map_or(1, |c| c.spp),
+        spp: path_config.spp,
         renderer,
         intersector: scene.accel.name(),
         variant: variant.name(),

@@ -1,5 +1,7 @@
-//! `recursiveRaytracing` and `pathtracing` (SEMANTICS §9): one path
-//! integrator, configured by [`PathConfig`].
+//! The three renderers of SEMANTICS §9 as one path integrator, configured
+//! by [`PathConfig`]: `raycasting` is a path of one hit through each pixel
+//! centre (its emission and direct light), `recursiveRaytracing` and
+//! `pathtracing` follow.
 //!
 //! Each pixel takes `spp` samples; sample `k` of pixel `p` jitters its
 //! camera ray with point `k` of the R2 sequence rotated by a per-pixel
@@ -69,9 +71,25 @@ pub struct PathConfig {
     /// the emission it meets (and light sampling is MIS-weighted there).
     pub trailing_emission: bool,
     pub russian_roulette: bool,
+    /// Camera rays jittered within the pixel (R2); otherwise through its
+    /// centre.
+    pub jitter: bool,
 }
 
 impl PathConfig {
+    /// `raycasting`: one ray through each pixel centre; the emission it
+    /// meets and the direct light at its hit, nothing further.
+    pub fn raycasting() -> PathConfig {
+        PathConfig {
+            spp: 1,
+            continuation: LobeSet::All,
+            max_depth: 0,
+            trailing_emission: false,
+            russian_roulette: false,
+            jitter: false,
+        }
+    }
+
     /// `pathtracing samplesPerPixel directOnly`.
     pub fn pathtracing(spp: u32, direct_only: bool) -> PathConfig {
         PathConfig {
@@ -80,6 +98,7 @@ impl PathConfig {
             max_depth: if direct_only { 0 } else { SAFETY_CAP - 1 },
             trailing_emission: true,
             russian_roulette: !direct_only,
+            jitter: true,
         }
     }
 
@@ -91,6 +110,7 @@ impl PathConfig {
             max_depth,
             trailing_emission: false,
             russian_roulette: false,
+            jitter: true,
         }
     }
 }
@@ -371,8 +391,12 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
                     (key >> 40) as f32 * (1.0 / (1u64 << 24) as f32),
                     ((key >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32),
                 ];
-                let j = r2(k, offset);
-                let ray = s.camera.ray(x as f64 + j[0] as f64, y as f64 + j[1] as f64);
+                let ray = if self.config.jitter {
+                    let j = r2(k, offset);
+                    s.camera.ray(x as f64 + j[0] as f64, y as f64 + j[1] as f64)
+                } else {
+                    s.camera.pixel_centre_ray(x, y)
+                };
                 stats.camera_rays += 1;
                 scratch.paths.push(Path {
                     ray,
