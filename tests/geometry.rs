@@ -1159,6 +1159,7 @@ fn hand_blob(
             Light::Spot { .. } => FeatureSet::SPOT_LIGHT,
             Light::Area { .. } => FeatureSet::AREA_LIGHT,
         });
+        features.insert(FeatureSet::SHADOWS);
     }
     let mut w = BlobWriter::new();
     w.manifest(&manifest);

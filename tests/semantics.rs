@@ -510,3 +510,83 @@ fn removing_a_feature_from_a_scene_removes_it_from_the_set() {
         assert_eq!(f.0 & !full.0, 0, "{f:?} gained a feature");
     }
 }
+
+/// `shadows`: set when a shadow ray may be blocked. A scene whose geometry
+/// is one axis-aligned plane casts no shadows, unless a light sits within
+/// rounding of that plane; a second plane, or no plane at all, casts them;
+/// no light, no shadows.
+#[test]
+fn the_shadows_feature_follows_what_can_cast_a_shadow() {
+    use formats::FeatureSet as F;
+    let floor = r#"<triangleMesh><polygon><vertex v="-1 0 -1"/><vertex v="1 0 -1"/><vertex v="1 0 1"/><vertex v="-1 0 1"/></polygon></triangleMesh>"#;
+    let block = r#"<triangleMesh><triangle><vertex v="0 0.5 0"/><vertex v="0.2 0.5 0"/><vertex v="0 0.5 0.2"/></triangle></triangleMesh>"#;
+    let point = |y: &str| format!(r#"<light type="point" position="0 {y} 0" power="1"/>"#);
+    let sun = |dir: &str| format!(r#"<light type="directional" direction="{dir}" power="1"/>"#);
+    let features = |body: String| compile_ok(&format!("<scene>{body}</scene>")).1.features;
+    for (body, shadows) in [
+        (format!("{floor}{}", point("1")), false),
+        (format!("{floor}{}", sun("0.3 -1 0")), false),
+        (format!("{floor}{block}{}", point("1")), true),
+        (format!("{TRI_MESH}{}", point("1")), false),
+        // A light in the plane itself, or a sun along it.
+        (format!("{floor}{}", point("0")), true),
+        (format!("{floor}{}", sun("1 0 0")), true),
+        (floor.to_string(), false),
+    ] {
+        assert_eq!(
+            features(body.clone()).contains(F::SHADOWS),
+            shadows,
+            "{body}"
+        );
+    }
+}
+
+/// `emitter-seen`: an area light's front face in the camera's view. A light
+/// facing away, or wholly behind the camera or beside the frustum, is not
+/// seen.
+#[test]
+fn the_emitter_seen_feature_follows_the_camera() {
+    use formats::FeatureSet as F;
+    // The camera at the origin looks down -z; a quad at z = `z` facing +z
+    // (toward the camera when z < 0) or -z, shifted by `x`.
+    let scene = |z: f64, x: f64, facing_camera: bool| {
+        let v = |a: f64, b: f64| format!(r#"<vertex v="{} {b} {z}"/>"#, a + x);
+        let quad = if facing_camera {
+            format!(
+                "{}{}{}{}",
+                v(-1.0, -1.0),
+                v(1.0, -1.0),
+                v(1.0, 1.0),
+                v(-1.0, 1.0)
+            )
+        } else {
+            format!(
+                "{}{}{}{}",
+                v(-1.0, 1.0),
+                v(1.0, 1.0),
+                v(1.0, -1.0),
+                v(-1.0, -1.0)
+            )
+        };
+        format!(
+            r#"<scene><camera eye="0 0 0" view="0 0 -1" fov="60" width="64" height="64"/>
+            <light type="area" power="1"><triangleMesh><polygon>{quad}</polygon></triangleMesh></light></scene>"#
+        )
+    };
+    for (z, x, facing, seen) in [
+        (-5.0, 0.0, true, true),
+        (-5.0, 0.0, false, false),
+        (5.0, 0.0, false, false),
+        (-5.0, 50.0, true, false),
+        (-5.0, 3.5, true, true),
+    ] {
+        let f = compile_ok(&scene(z, x, facing)).1.features;
+        assert_eq!(
+            f.contains(F::EMITTER_SEEN),
+            seen,
+            "z {z} x {x} facing {facing}: {f:?}"
+        );
+    }
+}
+
+const TRI_MESH: &str = r#"<triangleMesh><triangle><vertex v="0 0 0"/><vertex v="1 0 0"/><vertex v="0 0 1"/></triangle></triangleMesh>"#;

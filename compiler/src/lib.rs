@@ -243,13 +243,25 @@ fn compile_source(
     }
     let (w, right, up) = camera::basis(&cam);
     let f3 = |v: glam::DVec3| v.as_vec3().to_array();
+    let camera = formats::Camera {
+        eye: f3(cam.eye),
+        forward: f3(w),
+        right: f3(right),
+        up: f3(up),
+        fov_y_deg: cam.fov as f32,
+        width: cam.width,
+        height: cam.height,
+    };
     let features = timed(timings, "analyse", || {
-        analyse::features(
-            &emitted.materials,
-            &emitted.lights,
-            &baked.shading,
+        analyse::features(&analyse::Scene {
+            materials: &emitted.materials,
+            lights: &emitted.lights,
+            triangles: &baked.triangles,
+            shading: &baked.shading,
+            emitter_tris: &emitted.emitter_tris,
+            camera: &camera,
             intersector,
-        )
+        })
     });
     let mut manifest = Manifest {
         source: path
@@ -257,15 +269,7 @@ fn compile_source(
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default(),
         compiler_version: VERSION.to_string(),
-        camera: formats::Camera {
-            eye: f3(cam.eye),
-            forward: f3(w),
-            right: f3(right),
-            up: f3(up),
-            fov_y_deg: cam.fov as f32,
-            width: cam.width,
-            height: cam.height,
-        },
+        camera,
         renderer: ir.renderer(),
         intersector,
         materials: emitted.materials,

@@ -49,6 +49,15 @@ features! {
     NULL_MATERIAL = 12, "null-material";
     /// The scene uses the BVH intersector.
     BVH = 13, "bvh";
+    /// A shadow ray may be blocked: the scene has a light and geometry that
+    /// is not all in one axis-aligned plane (rays leaving such a plane
+    /// toward a light never meet it again). Without it the kernel traces no
+    /// shadow rays.
+    SHADOWS = 14, "shadows";
+    /// An area light may be seen directly by the camera: one of its
+    /// triangles faces the eye and is not wholly outside the view frustum
+    /// (occlusion is not considered).
+    EMITTER_SEEN = 15, "emitter-seen";
 }
 
 impl FeatureSet {

@@ -9,7 +9,7 @@ use bytemuck::{Pod, Zeroable};
 /// The first eight bytes of every blob.
 pub const MAGIC: [u8; 8] = *b"KILNBLOB";
 /// The blob format version. Any layout change bumps it.
-pub const VERSION: u32 = 3;
+pub const VERSION: u32 = 4;
 /// Written as a native `u32`; reads back as this value only on little-endian hosts.
 pub const ENDIAN_MARKER: u32 = 0x0102_0304;
 /// Alignment of every section's offset, in bytes.

@@ -328,11 +328,17 @@ pub fn direct_v<V: Variant, I: Intersector>(
     stats: &mut DirectStats,
 ) -> Vec3 {
     let mut sum = Vec3::ZERO;
+    let shadows = blob.features.contains(formats::FeatureSet::SHADOWS);
+    let mut untraced = 0;
     direct_samples_v::<V>(blob, sp, bsdf, mis, rng, stats, |c, shadow, t_max| {
-        if !accel.any_hit(&shadow, t_max) {
+        if !shadows {
+            untraced += 1;
+            sum += c;
+        } else if !accel.any_hit(&shadow, t_max) {
             sum += c;
         }
     });
+    stats.shadow_rays -= untraced;
     sum
 }
 

@@ -14,6 +14,10 @@ pub struct Scene<'a> {
     pub accel: Accel<'a>,
     pub materials: Materials<'a>,
     pub camera: PinholeCamera,
+    /// Whether shadow rays are traced: only when a shadow may be cast
+    /// ([`formats::FeatureSet::SHADOWS`]); otherwise every light sample is
+    /// unoccluded and no ray is traced for it.
+    pub shadows: bool,
 }
 
 impl<'a> Scene<'a> {
@@ -23,6 +27,7 @@ impl<'a> Scene<'a> {
             accel: Accel::new(blob),
             materials: Materials::new(blob)?,
             camera: PinholeCamera::new(&blob.manifest.camera),
+            shadows: blob.features.contains(formats::FeatureSet::SHADOWS),
         })
     }
 }

@@ -16,6 +16,8 @@ pub struct SceneBuilder {
     pub camera: Camera,
     pub renderer: Renderer,
     pub bvh: bool,
+    /// Leave out [`FeatureSet::SHADOWS`] (no shadow rays traced).
+    pub no_shadows: bool,
 }
 
 /// A material with one diffuse lobe.
@@ -53,6 +55,7 @@ impl SceneBuilder {
             },
             renderer: Renderer::Raycasting,
             bvh: false,
+            no_shadows: false,
         }
     }
 
@@ -164,6 +167,11 @@ impl SceneBuilder {
         }
         if self.bvh {
             f.insert(FeatureSet::BVH);
+        }
+        // Shadow rays are traced whenever there is a light (the compiler
+        // drops the feature only where no shadow can be cast).
+        if !self.lights.is_empty() && !self.no_shadows {
+            f.insert(FeatureSet::SHADOWS);
         }
         f
     }

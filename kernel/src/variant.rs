@@ -45,7 +45,10 @@ const ALWAYS: FeatureSet = FeatureSet(
         | FeatureSet::SPOT_LIGHT.0
         | FeatureSet::DIRECTIONAL_LIGHT.0
         | FeatureSet::BVH.0
-        | FeatureSet::UVS.0,
+        | FeatureSet::UVS.0
+        // Decided at run time (`Scene::shadows`), or not used by the kernel.
+        | FeatureSet::SHADOWS.0
+        | FeatureSet::EMITTER_SEEN.0,
 );
 
 macro_rules! variants {

@@ -413,6 +413,30 @@ mod tests {
         b
     }
 
+    /// Without the `shadows` feature (the compiler's proof that nothing
+    /// can cast one, here a single quad under its lights) no shadow ray is
+    /// traced and the image is the one the traced shadow rays give.
+    #[test]
+    fn a_scene_without_shadows_traces_no_shadow_rays_and_looks_the_same() {
+        for renderer in [
+            Renderer::Raycasting,
+            Renderer::Pathtracing {
+                samples_per_pixel: 2,
+                direct_only: false,
+            },
+        ] {
+            let mut b = quad_with_point_light();
+            b.area_light_quad_facing_down(3.0, 0.5, 2.0);
+            b.renderer = renderer;
+            let traced = render_bytes(&b.finish(), &RenderOptions::default()).unwrap();
+            b.no_shadows = true;
+            let untraced = render_bytes(&b.finish(), &RenderOptions::default()).unwrap();
+            assert!(traced.stats.shadow_rays > 0);
+            assert_eq!(untraced.stats.shadow_rays, 0);
+            assert_eq!(traced.image, untraced.image, "{renderer:?}");
+        }
+    }
+
     #[test]
     fn busy_scene_is_finite_and_independent_of_threads_and_intersector() {
         let mut b = busy_scene(false);

@@ -196,7 +196,9 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             shadows.contrib.push(c);
         });
         p.direct = Some((p.beta, first, shadows.rays.len() as u32));
-        stats.shadow_rays += ds.shadow_rays;
+        if s.shadows {
+            stats.shadow_rays += ds.shadow_rays;
+        }
         stats.guarded += ds.guarded;
         if !can_continue {
             return false;
@@ -282,7 +284,9 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             }
             occluded.clear();
             occluded.resize(shadows.rays.len(), false);
-            if self.one_at_a_time {
+            if !self.scene.shadows {
+                // Nothing can cast a shadow: every sample counts.
+            } else if self.one_at_a_time {
                 for ((ray, t_max), o) in shadows.rays.iter().zip(occluded.iter_mut()) {
                     *o = accel.any_hit(ray, *t_max);
                 }
