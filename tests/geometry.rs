@@ -27,17 +27,14 @@
 //! [`render_places`]). Where a check has a tolerance, its comment says
 //! which rounding it absorbs.
 
-use formats::{
-    Aabb, AlignedBuf, Blob, BlobWriter, BsdfNode, BvhNode, Camera, ColorSource, CompileStats,
-    FeatureSet, Light, Manifest, Material, Renderer, SectionKind, TriInfo, TriShading, Triangle,
-    NO_LIGHT,
-};
+use formats::{AlignedBuf, Blob, BvhNode, Camera, Light, Triangle};
 use glam::{DMat3, DVec3, Vec3};
 use kernel::geometry::{
     hit_point, intersect_triangle, spawn_ray, spawn_ray_to, spawn_ray_to_point, Accel,
     BvhIntersector, Hit, Intersector, LinearIntersector, Ray, SHADOW_EPSILON,
 };
 use kernel::sampling::{sample_uniform_sphere, sample_uniform_triangle, Rng};
+use kernel::testutil::{build_bvh_with_leaves, SceneBuilder};
 use kiln_tests::compile_text;
 use kiln_tests::mesh::{icosphere, num, v3, Mesh};
 use std::collections::HashMap;
@@ -213,66 +210,17 @@ impl Compiled {
     }
 }
 
-/// A BVH over `tris` built here: median split on the widest centroid axis,
-/// up to `leaf` triangles per leaf, boxes exactly the triangle bounds (so
-/// slab planes coincide with axis-aligned geometry).
+/// A BVH over `tris` built here (by `kernel::testutil`): median split on the
+/// widest centroid axis, up to `leaf` triangles per leaf, boxes exactly the
+/// triangle bounds (so slab planes coincide with axis-aligned geometry).
 struct TestBvh {
     tris: Vec<Triangle>,
     nodes: Vec<BvhNode>,
 }
 
 fn test_bvh(tris: &[Triangle], leaf: usize) -> TestBvh {
-    fn centroid(t: &Triangle) -> Vec3 {
-        (Vec3::from(t.v[0]) + Vec3::from(t.v[1]) + Vec3::from(t.v[2])) / 3.0
-    }
-    fn build(
-        tris: &[Triangle],
-        items: &mut [u32],
-        first: u32,
-        leaf: usize,
-        nodes: &mut Vec<BvhNode>,
-    ) -> u32 {
-        let me = nodes.len();
-        let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-        let (mut clo, mut chi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-        for &i in items.iter() {
-            let t = &tris[i as usize];
-            for v in t.v {
-                lo = lo.min(Vec3::from(v));
-                hi = hi.max(Vec3::from(v));
-            }
-            clo = clo.min(centroid(t));
-            chi = chi.max(centroid(t));
-        }
-        nodes.push(BvhNode {
-            min: lo.to_array(),
-            index: first,
-            max: hi.to_array(),
-            count: items.len() as u32,
-        });
-        if items.len() > leaf {
-            let axis = (chi - clo).max_position();
-            items.sort_by(|&a, &b| {
-                centroid(&tris[a as usize])[axis].total_cmp(&centroid(&tris[b as usize])[axis])
-            });
-            let mid = items.len() / 2;
-            let (l, r) = items.split_at_mut(mid);
-            build(tris, l, first, leaf, nodes);
-            let right = build(tris, r, first + mid as u32, leaf, nodes);
-            nodes[me].index = right;
-            nodes[me].count = 0;
-        }
-        me as u32
-    }
-    let mut items: Vec<u32> = (0..tris.len() as u32).collect();
-    let mut nodes = Vec::new();
-    if !items.is_empty() {
-        build(tris, &mut items, 0, leaf, &mut nodes);
-    }
-    TestBvh {
-        tris: items.iter().map(|&i| tris[i as usize]).collect(),
-        nodes,
-    }
+    let (tris, nodes) = build_bvh_with_leaves(tris, leaf);
+    TestBvh { tris, nodes }
 }
 
 /// One intersector over one triangle array (hit indices index `tris`).
@@ -1093,83 +1041,23 @@ fn rays_along_box_faces_hit_what_they_are_aimed_at() {
 // ---------------------------------------------------------------------------
 
 /// A blob written by hand, so that triangles the compiler would drop reach
-/// the kernel: one diffuse material, the given lights, optionally a BVH
-/// (then `tris` must be in its order).
+/// the kernel: one grey diffuse material, the given lights, raycasting,
+/// optionally a BVH (then `tris` must be in its order).
 fn hand_blob(
     tris: &[Triangle],
     nodes: Option<&[BvhNode]>,
     lights: &[Light],
     camera: Camera,
 ) -> Vec<u8> {
-    let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-    for v in tris.iter().flat_map(|t| t.v) {
-        lo = lo.min(Vec3::from(v));
-        hi = hi.max(Vec3::from(v));
-    }
-    let manifest = Manifest {
-        source: "degenerate.xml".into(),
-        compiler_version: "hand-built".into(),
-        camera,
-        renderer: Renderer::Raycasting,
-        intersector: if nodes.is_some() {
-            formats::Intersector::Bvh
-        } else {
-            formats::Intersector::Linear
-        },
-        materials: vec![Material {
-            name: "grey".into(),
-            nodes: vec![BsdfNode::Diffuse {
-                albedo: ColorSource::Const([0.5; 3]),
-            }],
-            root: 0,
-        }],
-        textures: vec![],
-        lights: lights.to_vec(),
-        bounds: Aabb {
-            min: lo.to_array(),
-            max: hi.to_array(),
-        },
-        stats: CompileStats {
-            triangles: tris.len() as u64,
-            ..Default::default()
-        },
-        inputs: vec![],
-    };
-    let shading = vec![
-        TriShading {
-            n: [[0.0; 3]; 3],
-            uv: [[0.0; 2]; 3],
-            flags: 0,
-        };
-        tris.len()
-    ];
-    let info = vec![
-        TriInfo {
-            material: 0,
-            light: NO_LIGHT,
-            source: 0,
-        };
-        tris.len()
-    ];
-    let mut features = FeatureSet::DIFFUSE;
-    for l in lights {
-        features.insert(match l {
-            Light::Point { .. } => FeatureSet::POINT_LIGHT,
-            Light::Directional { .. } => FeatureSet::DIRECTIONAL_LIGHT,
-            Light::Spot { .. } => FeatureSet::SPOT_LIGHT,
-            Light::Area { .. } => FeatureSet::AREA_LIGHT,
-        });
-    }
-    let mut w = BlobWriter::new();
-    w.manifest(&manifest);
-    w.pod(SectionKind::Triangles, tris);
-    w.pod(SectionKind::Shading, &shading);
-    w.pod(SectionKind::TriInfo, &info);
+    let mut b = SceneBuilder::new();
+    b.mesh(tris, 0);
     if let Some(nodes) = nodes {
-        w.pod(SectionKind::BvhNodes, nodes);
-        features.insert(FeatureSet::BVH);
+        b.given_bvh(nodes.to_vec());
     }
-    w.finish(features, [0; 32])
+    b.lights.extend_from_slice(lights);
+    b.camera = camera;
+    b.source = "degenerate.xml".into();
+    b.finish()
 }
 
 fn tri(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> Triangle {
@@ -1302,14 +1190,11 @@ fn degenerate_triangles_are_harmless_and_duplicates_resolve_to_the_lowest_index(
 fn degenerate_triangles_render_finite() {
     let soup = degenerate_soup();
     let own = test_bvh(&soup, 1);
+    // The builder's camera (at z = 5, looking down -z, 60 degrees) on 48 x 48.
     let camera = Camera {
-        eye: [0.0, 0.0, 5.0],
-        forward: [0.0, 0.0, -1.0],
-        right: [1.0, 0.0, 0.0],
-        up: [0.0, 1.0, 0.0],
-        fov_y_deg: 60.0,
         width: 48,
         height: 48,
+        ..SceneBuilder::new().camera
     };
     let lights = [
         Light::Point {

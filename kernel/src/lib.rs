@@ -48,8 +48,8 @@ pub mod variant;
 
 #[cfg(test)]
 mod chi2;
-#[cfg(test)]
-pub(crate) mod testutil;
+#[doc(hidden)]
+pub mod testutil;
 
 /// Any error the kernel reports, with the exit code it maps to.
 #[derive(Debug, thiserror::Error)]

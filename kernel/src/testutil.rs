@@ -1,4 +1,10 @@
 //! Test scenes built in memory with `formats::BlobWriter`.
+//!
+//! For tests and benchmarks only (the kernel's unit tests, its integration
+//! tests and the `kiln-tests` crate): not part of the kernel's API, hidden
+//! from its documentation. Blobs are written by hand, so that tests need no
+//! compiler and can hold what the compiler would never write (degenerate
+//! triangles, BVHs made by hand).
 
 use formats::*;
 use glam::Vec3;
@@ -15,7 +21,21 @@ pub struct SceneBuilder {
     pub emitters: Vec<EmitterTri>,
     pub camera: Camera,
     pub renderer: Renderer,
+    /// Store a BVH, built here ([`bvh_order`]) unless `nodes` gives one.
     pub bvh: bool,
+    /// A BVH given by hand over the triangles in the order they were added
+    /// (which must be its order); stored as is, and implies `bvh`.
+    pub nodes: Option<Vec<BvhNode>>,
+    /// The manifest's `source` (the scene file it claims to come from).
+    pub source: String,
+    /// The header's content hash.
+    pub content_hash: [u8; 32],
+}
+
+impl Default for SceneBuilder {
+    fn default() -> SceneBuilder {
+        SceneBuilder::new()
+    }
 }
 
 /// A material with one diffuse lobe.
@@ -31,7 +51,9 @@ pub fn diffuse(name: &str, albedo: [f32; 3]) -> Material {
 
 impl SceneBuilder {
     /// Material 0 is diffuse albedo 0.5; the camera looks down -z from
-    /// (0, 0, 5) with a 60 degree fov on 33 x 33 pixels.
+    /// (0, 0, 5) with a 60 degree fov on 33 x 33 pixels; no lights,
+    /// raycasting, the linear intersector, source `test.xml`, content hash
+    /// `07...07`.
     pub fn new() -> SceneBuilder {
         SceneBuilder {
             triangles: vec![],
@@ -53,6 +75,9 @@ impl SceneBuilder {
             },
             renderer: Renderer::Raycasting,
             bvh: false,
+            nodes: None,
+            source: "test.xml".into(),
+            content_hash: [7; 32],
         }
     }
 
@@ -83,6 +108,27 @@ impl SceneBuilder {
             source,
         });
         self.triangles.len() as u32 - 1
+    }
+
+    /// Adds `tris` as given, all with `material` and no light; returns the
+    /// index of the first.
+    pub fn mesh(&mut self, tris: &[Triangle], material: u32) -> u32 {
+        let first = self.triangles.len() as u32;
+        for t in tris {
+            self.triangle(t.v.map(Vec3::from_array), material, NO_LIGHT);
+        }
+        first
+    }
+
+    /// Stores `nodes` as the blob's BVH: the triangles, as added, must be in
+    /// its order (see [`SceneBuilder::nodes`]).
+    pub fn given_bvh(&mut self, nodes: Vec<BvhNode>) {
+        self.nodes = Some(nodes);
+    }
+
+    /// Whether the blob gets a BVH (built or given).
+    fn has_bvh(&self) -> bool {
+        self.bvh || self.nodes.is_some()
     }
 
     /// A square `[-half, half]^2` at height `z` facing +z, with uvs (0,0)
@@ -162,7 +208,7 @@ impl SceneBuilder {
                 Light::Area { .. } => FeatureSet::AREA_LIGHT,
             });
         }
-        if self.bvh {
+        if self.has_bvh() {
             f.insert(FeatureSet::BVH);
         }
         f
@@ -180,11 +226,11 @@ impl SceneBuilder {
             max: hi.to_array(),
         };
         let manifest = Manifest {
-            source: "test.xml".into(),
+            source: self.source.clone(),
             compiler_version: "test".into(),
             camera: self.camera,
             renderer: self.renderer,
-            intersector: if self.bvh {
+            intersector: if self.has_bvh() {
                 Intersector::Bvh
             } else {
                 Intersector::Linear
@@ -201,12 +247,14 @@ impl SceneBuilder {
         };
         let mut w = BlobWriter::new();
         w.manifest(&manifest);
-        // With a BVH, triangles (and their parallel records) are stored in
-        // BVH order and emitter records renumbered.
-        let (order, nodes) = if self.bvh {
-            bvh_order(&self.triangles)
-        } else {
-            ((0..self.triangles.len() as u32).collect(), vec![])
+        // With a BVH built here, triangles (and their parallel records) are
+        // stored in BVH order and emitter records renumbered; a given BVH
+        // is over the triangles as added.
+        let identity = || (0..self.triangles.len() as u32).collect();
+        let (order, nodes) = match &self.nodes {
+            Some(nodes) => (identity(), nodes.clone()),
+            None if self.bvh => bvh_order(&self.triangles),
+            None => (identity(), vec![]),
         };
         let mut new_index = vec![0u32; order.len()];
         for (new, &old) in order.iter().enumerate() {
@@ -227,7 +275,7 @@ impl SceneBuilder {
         w.pod(SectionKind::Triangles, &tris);
         w.pod(SectionKind::Shading, &shading);
         w.pod(SectionKind::TriInfo, &info);
-        if self.bvh {
+        if self.has_bvh() {
             w.pod(SectionKind::BvhNodes, &nodes);
         }
         if !emitters.is_empty() {
@@ -236,7 +284,7 @@ impl SceneBuilder {
         if !self.texels.is_empty() {
             w.pod(SectionKind::Texels, &self.texels);
         }
-        w.finish(self.features(), [7; 32])
+        w.finish(self.features(), self.content_hash)
     }
 }
 
@@ -256,16 +304,27 @@ pub fn quad_with_point_light() -> SceneBuilder {
 /// A simple binary BVH (median split on centroids along the widest axis,
 /// stable, one triangle per leaf). Returns the triangles in BVH order.
 pub fn build_bvh(tris: &[Triangle]) -> (Vec<Triangle>, Vec<BvhNode>) {
-    let (order, nodes) = bvh_order(tris);
+    build_bvh_with_leaves(tris, 1)
+}
+
+/// [`build_bvh`] with up to `leaf` triangles per leaf. Node boxes are
+/// exactly the bounds of the triangles below them.
+pub fn build_bvh_with_leaves(tris: &[Triangle], leaf: usize) -> (Vec<Triangle>, Vec<BvhNode>) {
+    let (order, nodes) = bvh_order_with_leaves(tris, leaf);
     (order.iter().map(|&i| tris[i as usize]).collect(), nodes)
 }
 
 /// The BVH of [`build_bvh`] as a permutation (new position -> old index).
 pub fn bvh_order(tris: &[Triangle]) -> (Vec<u32>, Vec<BvhNode>) {
+    bvh_order_with_leaves(tris, 1)
+}
+
+/// The BVH of [`build_bvh_with_leaves`] as a permutation.
+pub fn bvh_order_with_leaves(tris: &[Triangle], leaf: usize) -> (Vec<u32>, Vec<BvhNode>) {
     let mut items: Vec<u32> = (0..tris.len() as u32).collect();
     let mut nodes = Vec::new();
     if !items.is_empty() {
-        build(tris, &mut items, 0, &mut nodes);
+        build(tris, &mut items, 0, leaf.max(1), &mut nodes);
     }
     (items, nodes)
 }
@@ -274,7 +333,13 @@ fn centroid(t: &Triangle) -> Vec3 {
     (Vec3::from(t.v[0]) + Vec3::from(t.v[1]) + Vec3::from(t.v[2])) / 3.0
 }
 
-fn build(tris: &[Triangle], items: &mut [u32], offset: u32, nodes: &mut Vec<BvhNode>) -> u32 {
+fn build(
+    tris: &[Triangle],
+    items: &mut [u32],
+    offset: u32,
+    leaf: usize,
+    nodes: &mut Vec<BvhNode>,
+) -> u32 {
     let me = nodes.len();
     let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
     let (mut clo, mut chi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
@@ -293,15 +358,15 @@ fn build(tris: &[Triangle], items: &mut [u32], offset: u32, nodes: &mut Vec<BvhN
         max: hi.to_array(),
         count: items.len() as u32,
     });
-    if items.len() > 1 {
+    if items.len() > leaf {
         let axis = (chi - clo).max_position();
         items.sort_by(|&a, &b| {
             centroid(&tris[a as usize])[axis].total_cmp(&centroid(&tris[b as usize])[axis])
         });
         let mid = items.len() / 2;
         let (left, right) = items.split_at_mut(mid);
-        build(tris, left, offset, nodes);
-        let r = build(tris, right, offset + mid as u32, nodes);
+        build(tris, left, offset, leaf, nodes);
+        let r = build(tris, right, offset + mid as u32, leaf, nodes);
         nodes[me].index = r;
         nodes[me].count = 0;
     }

@@ -1,6 +1,7 @@
 //! The `kernel` command line: exit codes, messages, outputs.
 
-use formats::*;
+use formats::{Light, Renderer, Triangle};
+use kernel::testutil::SceneBuilder;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -15,65 +16,32 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// A quad under a point light, as a blob file in `dir`.
+/// A quad under a point light, as a blob file in `dir`: the square
+/// [-1, 1]^2 at z = 0 (grey diffuse), a point light of power 50 at the eye
+/// (0, 0, 3), a 50 degree camera on 24 x 16 pixels, content hash ab...ab.
 fn blob(dir: &Path, renderer: Renderer) -> PathBuf {
+    let mut b = SceneBuilder::new();
     let tri = |v: [[f32; 3]; 3]| Triangle { v };
-    let tris = [
-        tri([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0]]),
-        tri([[-1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]]),
-    ];
-    let shading = [TriShading {
-        n: [[0.0; 3]; 3],
-        uv: [[0.0; 2]; 3],
-        flags: 0,
-    }; 2];
-    let info = [TriInfo {
-        material: 0,
-        light: NO_LIGHT,
-        source: 0,
-    }; 2];
-    let manifest = Manifest {
-        source: "quad.xml".into(),
-        compiler_version: "test".into(),
-        camera: Camera {
-            eye: [0.0, 0.0, 3.0],
-            forward: [0.0, 0.0, -1.0],
-            right: [1.0, 0.0, 0.0],
-            up: [0.0, 1.0, 0.0],
-            fov_y_deg: 50.0,
-            width: 24,
-            height: 16,
-        },
-        renderer,
-        intersector: Intersector::Linear,
-        materials: vec![Material {
-            name: "grey".into(),
-            nodes: vec![BsdfNode::Diffuse {
-                albedo: ColorSource::Const([0.5; 3]),
-            }],
-            root: 0,
-        }],
-        textures: vec![],
-        lights: vec![Light::Point {
-            position: [0.0, 0.0, 3.0],
-            power: [50.0; 3],
-            attenuation: [0.0, 0.0, 1.0],
-        }],
-        bounds: Aabb {
-            min: [-1.0, -1.0, 0.0],
-            max: [1.0, 1.0, 0.0],
-        },
-        stats: CompileStats::default(),
-        inputs: vec![],
-    };
-    let mut w = BlobWriter::new();
-    w.manifest(&manifest)
-        .pod(SectionKind::Triangles, &tris)
-        .pod(SectionKind::Shading, &shading)
-        .pod(SectionKind::TriInfo, &info);
-    let bytes = w.finish(FeatureSet::DIFFUSE | FeatureSet::POINT_LIGHT, [0xab; 32]);
+    b.mesh(
+        &[
+            tri([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0]]),
+            tri([[-1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]]),
+        ],
+        0,
+    );
+    b.light(Light::Point {
+        position: [0.0, 0.0, 3.0],
+        power: [50.0; 3],
+        attenuation: [0.0, 0.0, 1.0],
+    });
+    b.camera.eye = [0.0, 0.0, 3.0];
+    b.camera.fov_y_deg = 50.0;
+    (b.camera.width, b.camera.height) = (24, 16);
+    b.renderer = renderer;
+    b.source = "quad.xml".into();
+    b.content_hash = [0xab; 32];
     let path = dir.join("quad.bin");
-    std::fs::write(&path, bytes).unwrap();
+    std::fs::write(&path, b.finish()).unwrap();
     path
 }
 

@@ -1,7 +1,8 @@
 //! `kernel trace`: exit codes, the JSON line, the hits file, thread-count
-//! independence, on blobs built here with `formats::BlobWriter`.
+//! independence, on blobs built here with `kernel::testutil::SceneBuilder`.
 
-use formats::*;
+use formats::{BvhNode, Triangle};
+use kernel::testutil::SceneBuilder;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -38,82 +39,28 @@ fn triangles() -> Vec<Triangle> {
 /// The scene as a blob in `dir`: linear, or with a hand-made binary BVH
 /// (root over a leaf with triangles 0-1 and a leaf with triangle 2).
 fn blob(dir: &Path, bvh: bool) -> PathBuf {
-    let tris = triangles();
-    let n = tris.len();
-    let shading = vec![
-        TriShading {
-            n: [[0.0; 3]; 3],
-            uv: [[0.0; 2]; 3],
-            flags: 0,
-        };
-        n
-    ];
-    let info = vec![
-        TriInfo {
-            material: 0,
-            light: NO_LIGHT,
-            source: 0,
-        };
-        n
-    ];
-    let node = |min: [f32; 3], max: [f32; 3], index: u32, count: u32| BvhNode {
-        min,
-        index,
-        max,
-        count,
-    };
-    let nodes = [
-        node([-3.0, -3.0, -1.0], [3.0, 3.0, 0.0], 2, 0),
-        node([-1.0, -1.0, 0.0], [1.0, 1.0, 0.0], 0, 2),
-        node([-3.0, -3.0, -1.0], [3.0, 3.0, -1.0], 2, 1),
-    ];
-    let manifest = Manifest {
-        source: "trace.xml".into(),
-        compiler_version: "test".into(),
-        camera: Camera {
-            eye: [0.0, 0.0, 3.0],
-            forward: [0.0, 0.0, -1.0],
-            right: [1.0, 0.0, 0.0],
-            up: [0.0, 1.0, 0.0],
-            fov_y_deg: 50.0,
-            width: 8,
-            height: 8,
-        },
-        renderer: Renderer::Raycasting,
-        intersector: if bvh {
-            Intersector::Bvh
-        } else {
-            Intersector::Linear
-        },
-        materials: vec![Material {
-            name: "grey".into(),
-            nodes: vec![BsdfNode::Diffuse {
-                albedo: ColorSource::Const([0.5; 3]),
-            }],
-            root: 0,
-        }],
-        textures: vec![],
-        lights: vec![],
-        bounds: Aabb {
-            min: [-3.0, -3.0, -1.0],
-            max: [3.0, 3.0, 0.0],
-        },
-        stats: CompileStats::default(),
-        inputs: vec![],
-    };
-    let mut w = BlobWriter::new();
-    w.manifest(&manifest)
-        .pod(SectionKind::Triangles, &tris)
-        .pod(SectionKind::Shading, &shading)
-        .pod(SectionKind::TriInfo, &info);
-    let mut features = FeatureSet::DIFFUSE;
+    let mut b = SceneBuilder::new();
+    b.mesh(&triangles(), 0);
     if bvh {
-        w.pod(SectionKind::BvhNodes, &nodes);
-        features.insert(FeatureSet::BVH);
+        let node = |min: [f32; 3], max: [f32; 3], index: u32, count: u32| BvhNode {
+            min,
+            index,
+            max,
+            count,
+        };
+        b.given_bvh(vec![
+            node([-3.0, -3.0, -1.0], [3.0, 3.0, 0.0], 2, 0),
+            node([-1.0, -1.0, 0.0], [1.0, 1.0, 0.0], 0, 2),
+            node([-3.0, -3.0, -1.0], [3.0, 3.0, -1.0], 2, 1),
+        ]);
     }
-    let bytes = w.finish(features, [0xcd; 32]);
+    b.camera.eye = [0.0, 0.0, 3.0];
+    b.camera.fov_y_deg = 50.0;
+    (b.camera.width, b.camera.height) = (8, 8);
+    b.source = "trace.xml".into();
+    b.content_hash = [0xcd; 32];
     let path = dir.join(if bvh { "bvh.bin" } else { "linear.bin" });
-    std::fs::write(&path, bytes).unwrap();
+    std::fs::write(&path, b.finish()).unwrap();
     path
 }
 
