@@ -4,7 +4,7 @@
 //! the compiler's binary BVH (depth-first nodes: the left child follows its
 //! parent, `index` is the right child; leaves hold `count` triangles from
 //! `index`). Both return the same closest hit: the smallest `t`, ties broken
-//! by document order ([`wins_tie`]: the tri-info `source` of the blob, which
+//! by document order (`wins_tie`: the tri-info `source` of the blob, which
 //! the BVH's leaf order does not change, then the blob index). [`Accel`]
 //! picks one from the blob (the quantised 8-wide [`Bvh8QIntersector`] when
 //! there is a `bvh8q-nodes` section, else a 4-wide or binary BVH, else
@@ -29,7 +29,7 @@ pub struct Hit {
 /// Something that can answer ray queries over the scene's triangles.
 pub trait Intersector: Sync {
     /// The closest hit with `t` in `(0, t_max]`, ties broken by document
-    /// order ([`wins_tie`]).
+    /// order (`wins_tie`).
     fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit>;
     /// Whether anything is hit with `t` in `(0, t_max]` (shadow rays); stops
     /// at the first hit.
@@ -82,7 +82,7 @@ fn test(ray: &ShearedRay, t_max: f32, tri: &Triangle) -> Option<TriHit> {
 #[derive(Clone, Copy, Debug)]
 pub struct LinearIntersector<'a> {
     pub triangles: &'a [Triangle],
-    /// The blob's tri-info records, for the tie rule ([`wins_tie`]); empty
+    /// The blob's tri-info records, for the tie rule (`wins_tie`); empty
     /// for blob order.
     pub order: &'a [TriInfo],
 }

@@ -1,20 +1,26 @@
-//! Traversal of the 4-wide BVH ([`formats::Bvh4Node`], or its quantised
-//! one-cache-line form [`formats::Bvh4QNode`], whose planes are decoded
-//! exactly as `origin + q * 2^exp` before the same slab test) with SIMD
-//! child tests.
+//! Traversal of the wide BVHs: 8-wide quantised nodes ([`formats::Bvh8QNode`],
+//! what scenec writes), and the 4-wide layouts older blobs carry
+//! ([`formats::Bvh4Node`], or its quantised one-cache-line form
+//! [`formats::Bvh4QNode`]); quantised planes are decoded exactly as
+//! `origin + q * 2^exp` before the slab test. Child tests are SIMD.
 //!
-//! A wide node holds the boxes of its four children SoA, so one pass of
-//! 4-lane arithmetic gives the four slab tests. The slab test is pbrt-v4's
-//! robust one: per axis the near and far planes are chosen once per ray by
-//! the sign of the inverse direction, far distances are scaled by
-//! `1 + 2 gamma(3)`, and a NaN (origin on a slab plane of an axis the ray
-//! does not move along) leaves the interval unchanged. Hit children are
-//! visited near to far, and each is prefetched (a node's cache lines or
-//! its leaf's triangles) as soon as the child test has found it: traversal
-//! waits on memory, and this overlaps the misses of the siblings visited
-//! later with the work on the first. Any-hit queries do not order the
-//! children and test a node's leaves only after the next node's child
-//! test, so that their triangle misses overlap that node's miss.
+//! A wide node holds the boxes of its children SoA, so one pass of lane
+//! arithmetic gives every slab test. The slab test is pbrt-v4's robust one:
+//! per axis the near and far planes are chosen once per ray by the sign of
+//! the inverse direction, far distances are scaled by `1 + 2 gamma(3)`, and
+//! a NaN (origin on a slab plane of an axis the ray does not move along)
+//! leaves the interval unchanged. Closest-hit queries visit hit children
+//! near to far; any-hit queries in slot order. Each hit child is
+//! prefetched (a node's cache lines or its leaf's triangles) as soon as the
+//! child test has found it, and visited in a step of its own.
+//!
+//! **Walks.** A ray's traversal is a state machine (`Walk`) advanced one
+//! node or leaf per step. A single query runs it to the end; the batch
+//! queries ([`Intersector::closest_hits`], [`Intersector::any_hits`]) run
+//! eight in turn on scenes of more than 16K triangles, so that while one
+//! ray waits for the record its last step prefetched the others work
+//! (traversal of a large scene waits on memory at every level). The
+//! answers are those of single queries.
 //!
 //! The child test has three implementations giving bit-identical results
 //! (same operations in the same order, `max`/`min` with the same NaN rule):
@@ -238,7 +244,7 @@ impl<'a, N: WideNode> Wide4Intersector<'a, N> {
     }
 
     /// Breaks ties between equally close hits by document order, as the
-    /// blob's tri-info records give it ([`super::accel::wins_tie`]).
+    /// blob's tri-info records give it (`accel::wins_tie`).
     pub fn with_order(self, order: &'a [formats::TriInfo]) -> Self {
         Wide4Intersector { order, ..self }
     }
@@ -777,8 +783,9 @@ fn run<W: Walk>(w: &mut W, ray: &Ray, t_max: f32) -> W::Out {
 
 /// Rays traced at once by the batch queries, one step each in turn. Traversal
 /// of a large scene waits on memory at every level (a node or a leaf's
-/// triangles miss the cache), so a single ray leaves the core idle; four
-/// overlap four chains of misses.
+/// triangles miss the cache), so a single ray leaves the core idle; eight
+/// overlap eight chains of misses (measured on the 1M-triangle grid: 2
+/// lanes gain least, 6 to 12 about the same, docs/performance.md).
 const LANES: usize = 8;
 
 /// Scenes with at most this many triangles stay in the caches (36 bytes
