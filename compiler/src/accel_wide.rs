@@ -98,7 +98,7 @@ pub fn collapse4(nodes: &[BvhNode]) -> Vec<Bvh4Node> {
 /// ([`Bvh8QNode::quantise`]). `None` when a node does not quantise (a leaf
 /// of more than `u16::MAX` triangles or a non-finite box).
 ///
-/// The top [`PAR_DEPTH`] wide levels collapse their children's subtrees in
+/// The top `PAR_DEPTH` wide levels collapse their children's subtrees in
 /// parallel (rayon) and concatenate them; below that a subtree is collapsed
 /// by one sequential pass. Both give the same pre-order layout, so the
 /// output does not depend on the thread count.

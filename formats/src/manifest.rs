@@ -111,7 +111,7 @@ pub enum BsdfNode {
     Sum(Vec<u32>),
     /// Tangent-space normal map applied to `inner`.
     NormalMap { texture: u32, inner: u32 },
-    /// Height map h = scale * texel[channel] applied to `inner`.
+    /// Height map `h = scale * texel[channel]` applied to `inner`.
     BumpMap {
         texture: u32,
         scale: f32,
