@@ -377,7 +377,17 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
         eprintln!("stats: samples/pixel    {}", out.spp);
         eprintln!("stats: camera rays      {}", s.camera_rays);
         eprintln!("stats: bounce rays      {}", s.bounce_rays);
-        eprintln!("stats: shadow rays      {}", s.shadow_rays);
+        let unshadowed = !blob.manifest.lights.is_empty()
+            && !blob.features.contains(formats::FeatureSet::SHADOWS);
+        eprintln!(
+            "stats: shadow rays      {}{}",
+            s.shadow_rays,
+            if unshadowed {
+                " (nothing in the scene can cast a shadow: none traced)"
+            } else {
+                ""
+            }
+        );
         eprintln!(
             "stats: non-finite fixed {} (samples replaced by black)",
             s.nonfinite_samples
