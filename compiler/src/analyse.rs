@@ -94,10 +94,6 @@ fn may_shadow(triangles: &[Triangle], lights: &[Light]) -> bool {
     if lights.is_empty() {
         return false;
     }
-    let scale = triangles
-        .iter()
-        .flat_map(|t| t.v.iter().flatten())
-        .fold(0.0f64, |m, &c| m.max((c as f64).abs()));
     let plane = (0..3).find(|&a| {
         let c = first.v[0][a];
         triangles.iter().all(|t| t.v.iter().all(|v| v[a] == c))
@@ -105,6 +101,10 @@ fn may_shadow(triangles: &[Triangle], lights: &[Light]) -> bool {
     let Some(a) = plane else {
         return true;
     };
+    let scale = triangles
+        .iter()
+        .flat_map(|t| t.v.iter().flatten())
+        .fold(0.0f64, |m, &c| m.max((c as f64).abs()));
     let c = first.v[0][a] as f64;
     lights.iter().any(|l| match *l {
         Light::Point { position, .. } | Light::Spot { position, .. } => {
