@@ -223,8 +223,26 @@ impl SphericalTriangle {
                 return None;
             }
         }
+        // The solid angle is `2 atan2(num, den)` (Van Oosterom and
+        // Strackee) with `num` and `den` as below on the unnormalised
+        // directions; its range test needs no `atan2` and no normalisation,
+        // which only the triangles sampled by solid angle then pay for.
+        let [a, b, c] = v.map(|x| x - p);
+        let (la, lb, lc) = (a.length(), b.length(), c.length());
+        let num = a.dot(b.cross(c)).abs();
+        let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+        let half_min = 0.5 * MIN_SPHERICAL_SAMPLE_AREA;
+        let half_max = 0.5 * MAX_SPHERICAL_SAMPLE_AREA;
+        // atan2(num, den) >= half_min (< pi/2): true for den <= 0.
+        let above_min = den <= 0.0 || num >= half_min.tan() * den;
+        // atan2(num, den) <= half_max (> pi/2): true for den >= 0, else
+        // pi - atan(num / -den) <= half_max.
+        let below_max = den >= 0.0 || num >= (std::f64::consts::PI - half_max).tan() * -den;
+        if !(above_min && below_max && num.is_finite() && den.is_finite()) {
+            return None;
+        }
         let s = SphericalTriangle::new(v, p);
-        s.use_spherical().then_some(s)
+        (s.omega > 0.0).then_some(s)
     }
 
     /// A point drawn uniformly in the solid angle (Arvo 1995, as pbrt-v4's
