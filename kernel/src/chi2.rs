@@ -1118,6 +1118,7 @@ fn chi2_area_light(lift: f32, x: f32, y: f32, seed: u64, wrong_choice: bool) {
     let sp = SurfacePoint::new(&blob, &ray, &hit);
     assert_eq!(sp.light, formats::NO_LIGHT);
     let light = &blob.manifest.lights[0];
+    let table = lights::Lights::new(&blob);
     let o = sp.p.as_dvec3();
 
     // The MIS side's density of direction w.
@@ -1165,7 +1166,7 @@ fn chi2_area_light(lift: f32, x: f32, y: f32, seed: u64, wrong_choice: bool) {
                     cdf0 + (2.0 * u[0] - 1.0) * (1.0 - cdf0)
                 };
             }
-            let s = lights::sample(&blob, light, &sp, u)?;
+            let s = lights::sample(&table, light, &sp, u)?;
             let mis = s.mis_pdf.expect("area lights have a solid-angle pdf") as f64;
             assert!(mis.is_finite() && mis > 0.0, "{name}: mis_pdf {mis}");
             inv_sum += 1.0 / mis;
@@ -1198,7 +1199,7 @@ fn chi2_area_light(lift: f32, x: f32, y: f32, seed: u64, wrong_choice: bool) {
     for a in extremes {
         for b in extremes {
             for c in extremes {
-                let s = lights::sample(&blob, light, &sp, [a, b, c]);
+                let s = lights::sample(&table, light, &sp, [a, b, c]);
                 let s = s.unwrap_or_else(|| panic!("{name}: no sample at u = {:?}", [a, b, c]));
                 let mis = s.mis_pdf.unwrap_or(f32::NAN);
                 assert!(

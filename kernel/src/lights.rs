@@ -23,14 +23,62 @@ use crate::geometry::{
     hit_point, spawn_ray, spawn_ray_to, spawn_ray_to_point, Intersector, Ray, SHADOW_EPSILON,
 };
 use crate::sampling::{
-    power_heuristic, sample_cdf, sample_uniform_triangle, Rng, SphericalTriangle,
+    power_heuristic, sample_cdf, sample_uniform_triangle, Rng, SphericalTriangle, TriangleSetup,
 };
 use crate::shading::frame::normalize_or;
 use crate::shading::{Bsdf, LobeSet, SurfacePoint};
 use crate::variant::{General, Variant};
 use formats::{Blob, Light};
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use std::f32::consts::PI;
+
+/// A blob's lights with what sampling them needs precomputed: per emitter
+/// triangle (as `blob.emitter_tris` lists them) its vertices, normal,
+/// area and [`TriangleSetup`], computed once per render instead of once per
+/// light sample, with the same arithmetic.
+#[derive(Clone, Debug)]
+pub struct Lights<'a> {
+    pub blob: &'a Blob<'a>,
+    emitters: Vec<EmitterGeom>,
+}
+
+/// One emitter triangle, ready to sample.
+#[derive(Clone, Copy, Debug)]
+struct EmitterGeom {
+    v: [Vec3; 3],
+    setup: TriangleSetup,
+    /// `(v1 - v0) x (v2 - v0)` in `f64`.
+    cross: DVec3,
+    area: f64,
+    /// The emitting (front) face's unit normal; zero if degenerate.
+    n: Vec3,
+}
+
+impl<'a> Lights<'a> {
+    pub fn new(blob: &'a Blob<'a>) -> Lights<'a> {
+        let emitters = blob
+            .emitter_tris
+            .iter()
+            .map(|e| {
+                let v = blob
+                    .triangles
+                    .get(e.triangle as usize)
+                    .map_or([[0.0; 3]; 3], |t| t.v)
+                    .map(Vec3::from_array);
+                let dv = v.map(|x| x.as_dvec3());
+                let cross = (dv[1] - dv[0]).cross(dv[2] - dv[0]);
+                EmitterGeom {
+                    v,
+                    setup: TriangleSetup::new(dv),
+                    cross,
+                    area: 0.5 * cross.length(),
+                    n: cross.normalize_or_zero().as_vec3(),
+                }
+            })
+            .collect();
+        Lights { blob, emitters }
+    }
+}
 
 /// One light sample seen from a surface point.
 #[derive(Clone, Copy, Debug)]
@@ -121,7 +169,13 @@ fn attenuated(value: Vec3, att: [f32; 3], d: f32) -> Option<Vec3> {
 /// Samples light `light` from `sp` with the three uniform numbers `u`
 /// (used by area lights only). `None` when the light cannot reach `sp`'s
 /// side or contributes nothing.
-pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Option<LightSample> {
+pub fn sample(
+    lights: &Lights,
+    light: &Light,
+    sp: &SurfacePoint,
+    u: [f32; 3],
+) -> Option<LightSample> {
+    let blob = lights.blob;
     let shadow_to = |target: Vec3| spawn_ray_to_point(sp.p, sp.p_err, sp.ng, target);
     let s = match *light {
         Light::Point {
@@ -188,21 +242,15 @@ pub fn sample(blob: &Blob, light: &Light, sp: &SurfacePoint, u: [f32; 3]) -> Opt
                 .emitter_tris
                 .get(first as usize..(first as usize).checked_add(count as usize)?)?;
             let (k, p_tri) = sample_cdf(tris.len(), |i| tris[i].cdf, u[0])?;
-            let v = blob
-                .triangles
-                .get(tris[k].triangle as usize)?
-                .v
-                .map(Vec3::from_array);
-            let dv = v.map(|x| x.as_dvec3());
-            let cross = (dv[1] - dv[0]).cross(dv[2] - dv[0]);
-            let area = 0.5 * cross.length();
-            let n_light = cross.normalize_or_zero().as_vec3();
+            let g = lights.emitters.get(first as usize + k)?;
+            let (v, cross, area, n_light) = (g.v, g.cross, g.area, g.n);
             if p_tri <= 0.0 || area <= 0.0 || n_light == Vec3::ZERO {
                 return None;
             }
             // By solid angle where the triangle subtends enough of it, else
             // by area (pbrt-v4's rule); `pdf` is in solid angle at q.
-            let (bary, omega) = match SphericalTriangle::for_sampling(dv, cross, sp.p.as_dvec3()) {
+            let sph = SphericalTriangle::for_sampling_from(&g.setup, cross, sp.p.as_dvec3());
+            let (bary, omega) = match sph {
                 Some(sph) => (sph.sample([u[1], u[2]])?, Some(sph.omega)),
                 None => (sample_uniform_triangle([u[1], u[2]]), None),
             };
@@ -304,7 +352,7 @@ pub struct DirectStats {
 /// against that strategy, and the lobes outside the set keep weight 1;
 /// with `None` every contribution has weight 1.
 pub fn direct<I: Intersector>(
-    blob: &Blob,
+    lights: &Lights,
     accel: &I,
     sp: &SurfacePoint,
     bsdf: &Bsdf,
@@ -312,14 +360,14 @@ pub fn direct<I: Intersector>(
     rng: &mut Rng,
     stats: &mut DirectStats,
 ) -> Vec3 {
-    direct_v::<General, I>(blob, accel, sp, bsdf, mis, rng, stats)
+    direct_v::<General, I>(lights, accel, sp, bsdf, mis, rng, stats)
 }
 
 /// [`direct`] with the BSDF evaluated as variant `V` evaluates it; the
 /// MIS weights exist only where `V` has area lights.
 #[inline]
 pub fn direct_v<V: Variant, I: Intersector>(
-    blob: &Blob,
+    lights: &Lights,
     accel: &I,
     sp: &SurfacePoint,
     bsdf: &Bsdf,
@@ -328,9 +376,9 @@ pub fn direct_v<V: Variant, I: Intersector>(
     stats: &mut DirectStats,
 ) -> Vec3 {
     let mut sum = Vec3::ZERO;
-    let shadows = blob.features.contains(formats::FeatureSet::SHADOWS);
+    let shadows = lights.blob.features.contains(formats::FeatureSet::SHADOWS);
     let mut untraced = 0;
-    direct_samples_v::<V>(blob, sp, bsdf, mis, rng, stats, |c, shadow, t_max| {
+    direct_samples_v::<V>(lights, sp, bsdf, mis, rng, stats, |c, shadow, t_max| {
         if !shadows {
             untraced += 1;
             sum += c;
@@ -350,7 +398,7 @@ pub fn direct_v<V: Variant, I: Intersector>(
 /// shadow rays of many paths together gets the same sum.
 #[inline]
 pub fn direct_samples_v<V: Variant>(
-    blob: &Blob,
+    lights: &Lights,
     sp: &SurfacePoint,
     bsdf: &Bsdf,
     mis: Option<LobeSet>,
@@ -361,9 +409,9 @@ pub fn direct_samples_v<V: Variant>(
     if bsdf.is_black() {
         return;
     }
-    for light in &blob.manifest.lights {
+    for light in &lights.blob.manifest.lights {
         let u = [rng.uniform(), rng.uniform(), rng.uniform()];
-        let Some(s) = sample(blob, light, sp, u) else {
+        let Some(s) = sample(lights, light, sp, u) else {
             continue;
         };
         if s.wi.dot(sp.ng) <= 0.0 {
@@ -422,7 +470,7 @@ mod tests {
             let ray = Ray::new(o, Vec3::NEG_Z);
             let hit = accel.closest_hit(&ray, f32::INFINITY).unwrap();
             let sp = SurfacePoint::new(&blob, &ray, &hit);
-            let s = sample(&blob, &blob.manifest.lights[0], &sp, [0.5; 3]).unwrap();
+            let s = sample(&Lights::new(&blob), &blob.manifest.lights[0], &sp, [0.5; 3]).unwrap();
             let to = light_pos - Vec3::new(x, y, 0.0);
             let d = to.length();
             let cos = to.z / d;
@@ -470,7 +518,7 @@ mod tests {
         let mut sum = 0.0f64;
         for _ in 0..n {
             let u = [rng.uniform(), rng.uniform(), rng.uniform()];
-            if let Some(s) = sample(&blob, &blob.manifest.lights[l], &sp, u) {
+            if let Some(s) = sample(&Lights::new(&blob), &blob.manifest.lights[l], &sp, u) {
                 assert!(!accel.any_hit(&s.shadow, s.t_max));
                 sum += (s.incident.x * s.wi.dot(sp.ng)) as f64;
             }
@@ -528,7 +576,15 @@ mod tests {
         );
         materials.bsdf(&sp, &mut bsdf);
         assert_eq!(
-            direct(&blob, &accel, &sp, &bsdf, None, &mut rng, &mut stats),
+            direct(
+                &Lights::new(&blob),
+                &accel,
+                &sp,
+                &bsdf,
+                None,
+                &mut rng,
+                &mut stats
+            ),
             Vec3::ZERO
         );
         assert_eq!(stats.shadow_rays, 1);
@@ -540,6 +596,17 @@ mod tests {
             &accel.closest_hit(&ray, f32::INFINITY).unwrap(),
         );
         materials.bsdf(&sp, &mut bsdf);
-        assert!(direct(&blob, &accel, &sp, &bsdf, None, &mut rng, &mut stats).x > 0.0);
+        assert!(
+            direct(
+                &Lights::new(&blob),
+                &accel,
+                &sp,
+                &bsdf,
+                None,
+                &mut rng,
+                &mut stats
+            )
+            .x > 0.0
+        );
     }
 }

@@ -178,6 +178,28 @@ pub struct SphericalTriangle {
     pub omega: f64,
 }
 
+/// What [`SphericalTriangle::for_sampling`] needs of a triangle alone:
+/// its vertices, centroid and longest squared edge.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriangleSetup {
+    pub v: [DVec3; 3],
+    pub centroid: DVec3,
+    pub max_edge2: f64,
+}
+
+impl TriangleSetup {
+    pub fn new(v: [DVec3; 3]) -> TriangleSetup {
+        TriangleSetup {
+            v,
+            centroid: (v[0] + v[1] + v[2]) / 3.0,
+            max_edge2: (v[1] - v[0])
+                .length_squared()
+                .max((v[2] - v[1]).length_squared())
+                .max((v[0] - v[2]).length_squared()),
+        }
+    }
+}
+
 impl SphericalTriangle {
     pub fn new(v: [DVec3; 3], p: DVec3) -> SphericalTriangle {
         let dirs = v.map(|x| (x - p).normalize_or_zero());
@@ -210,12 +232,20 @@ impl SphericalTriangle {
     /// by area without the exact formula's normalisations and `atan2`.
     /// `cross` is `(v1 - v0) x (v2 - v0)`.
     pub fn for_sampling(v: [DVec3; 3], cross: DVec3, p: DVec3) -> Option<SphericalTriangle> {
-        let to = (v[0] + v[1] + v[2]) / 3.0 - p;
+        Self::for_sampling_from(&TriangleSetup::new(v), cross, p)
+    }
+
+    /// [`SphericalTriangle::for_sampling`] with the triangle's own part
+    /// computed once ([`TriangleSetup`]); the same decision and result.
+    pub fn for_sampling_from(
+        t: &TriangleSetup,
+        cross: DVec3,
+        p: DVec3,
+    ) -> Option<SphericalTriangle> {
+        let v = t.v;
+        let to = t.centroid - p;
         let d2 = to.length_squared();
-        let max_edge2 = (v[1] - v[0])
-            .length_squared()
-            .max((v[2] - v[1]).length_squared())
-            .max((v[0] - v[2]).length_squared());
+        let max_edge2 = t.max_edge2;
         if 4.0 * max_edge2 < d2 {
             // 0.5 |cross| |cos| / d^2 = 0.5 |cross . to| / d^3.
             let estimate = 0.5 * cross.dot(to).abs() / (d2 * d2.sqrt());

@@ -4,6 +4,7 @@
 
 use crate::camera::PinholeCamera;
 use crate::geometry::Accel;
+use crate::lights::Lights;
 use crate::shading::{MaterialError, Materials};
 use formats::Blob;
 
@@ -13,6 +14,7 @@ pub struct Scene<'a> {
     pub blob: &'a Blob<'a>,
     pub accel: Accel<'a>,
     pub materials: Materials<'a>,
+    pub lights: Lights<'a>,
     pub camera: PinholeCamera,
     /// Whether shadow rays are traced: only when a shadow may be cast
     /// ([`formats::FeatureSet::SHADOWS`]); otherwise every light sample is
@@ -26,6 +28,7 @@ impl<'a> Scene<'a> {
             blob,
             accel: Accel::new(blob),
             materials: Materials::new(blob)?,
+            lights: Lights::new(blob),
             camera: PinholeCamera::new(&blob.manifest.camera),
             shadows: blob.features.contains(formats::FeatureSet::SHADOWS),
         })

@@ -783,7 +783,7 @@ mod surface_tests {
         let accel = Accel::new(&blob);
         let mut stats = DirectStats::default();
         let l = direct(
-            &blob,
+            &crate::lights::Lights::new(&blob),
             &accel,
             &sp,
             &bsdf,

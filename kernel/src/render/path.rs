@@ -191,7 +191,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         let mut ds = DirectStats::default();
         let mis = can_continue.then_some(cfg.continuation);
         let first = shadows.rays.len() as u32;
-        direct_samples_v::<V>(s.blob, &sp, bsdf, mis, &mut p.rng, &mut ds, |c, r, t| {
+        direct_samples_v::<V>(&s.lights, &sp, bsdf, mis, &mut p.rng, &mut ds, |c, r, t| {
             shadows.rays.push((r, t));
             shadows.contrib.push(c);
         });
