@@ -35,7 +35,8 @@ use std::f32::consts::PI;
 /// A blob's lights with what sampling them needs precomputed: per emitter
 /// triangle (as `blob.emitter_tris` lists them) its vertices, normal,
 /// area and [`TriangleSetup`], computed once per render instead of once per
-/// light sample, with the same arithmetic.
+/// light sample, with the same arithmetic (about 120 bytes per emitter
+/// triangle).
 #[derive(Clone, Debug)]
 pub struct Lights<'a> {
     pub blob: &'a Blob<'a>,
@@ -249,7 +250,8 @@ pub fn sample(
             }
             // By solid angle where the triangle subtends enough of it, else
             // by area (pbrt-v4's rule); `pdf` is in solid angle at q.
-            let sph = SphericalTriangle::for_sampling_from(&g.setup, cross, sp.p.as_dvec3());
+            let dv = v.map(|x| x.as_dvec3());
+            let sph = SphericalTriangle::for_sampling_from(dv, &g.setup, cross, sp.p.as_dvec3());
             let (bary, omega) = match sph {
                 Some(sph) => (sph.sample([u[1], u[2]])?, Some(sph.omega)),
                 None => (sample_uniform_triangle([u[1], u[2]]), None),

@@ -178,11 +178,10 @@ pub struct SphericalTriangle {
     pub omega: f64,
 }
 
-/// What [`SphericalTriangle::for_sampling`] needs of a triangle alone:
-/// its vertices, centroid and longest squared edge.
+/// What [`SphericalTriangle::for_sampling`] needs of a triangle alone,
+/// besides its vertices: the centroid and the longest squared edge.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TriangleSetup {
-    pub v: [DVec3; 3],
     pub centroid: DVec3,
     pub max_edge2: f64,
 }
@@ -190,7 +189,6 @@ pub struct TriangleSetup {
 impl TriangleSetup {
     pub fn new(v: [DVec3; 3]) -> TriangleSetup {
         TriangleSetup {
-            v,
             centroid: (v[0] + v[1] + v[2]) / 3.0,
             max_edge2: (v[1] - v[0])
                 .length_squared()
@@ -232,17 +230,18 @@ impl SphericalTriangle {
     /// by area without the exact formula's normalisations and `atan2`.
     /// `cross` is `(v1 - v0) x (v2 - v0)`.
     pub fn for_sampling(v: [DVec3; 3], cross: DVec3, p: DVec3) -> Option<SphericalTriangle> {
-        Self::for_sampling_from(&TriangleSetup::new(v), cross, p)
+        Self::for_sampling_from(v, &TriangleSetup::new(v), cross, p)
     }
 
     /// [`SphericalTriangle::for_sampling`] with the triangle's own part
-    /// computed once ([`TriangleSetup`]); the same decision and result.
+    /// computed once ([`TriangleSetup`] of `v`); the same decision and
+    /// result.
     pub fn for_sampling_from(
+        v: [DVec3; 3],
         t: &TriangleSetup,
         cross: DVec3,
         p: DVec3,
     ) -> Option<SphericalTriangle> {
-        let v = t.v;
         let to = t.centroid - p;
         let d2 = to.length_squared();
         let max_edge2 = t.max_edge2;
