@@ -323,6 +323,10 @@ took ${ratio_cb} x the bvh's time on the Cornell box (32 triangles, a BVH of one
 $sum_in
 
 $(table "$i")
+EOF
+# Measured by hand (see the text): a quoted heredoc, so that its code
+# spans stay as written.
+cat <<'EOF'
 
 ## BVH build effort against trace time
 
@@ -360,8 +364,8 @@ grid, 2 or less is slower) and 1 for scenes of up to 4096 triangles
 (smaller leaves; the Cornell box's 8-spp render went from 1.35 to 0.94 s
 of CPU time).
 
-Without a BVH at all (`linear`, no build): the tori trace 182x slower, the
-Cornell box 2.7x (the "Intersectors" section above).
+Without a BVH at all (`linear`, no build), the "Intersectors" section
+above gives the cost in time on the Cornell box and the tori.
 EOF
 } > "$tmp"
 mv "$tmp" "$doc"
