@@ -1,19 +1,10 @@
 //! `kernel scene.xml`: compile once into the cache directory, render many.
 
+mod common;
+
+use common::{kernel_in, stderr};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn kernel_in(cache: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kernel"))
-        .env("KILN_CACHE_DIR", cache)
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use std::process::Command;
 
 const SCENE: &str = r#"<scene>
   <camera eye="0 0 3" view="0 0 -1" width="12" height="8"/>

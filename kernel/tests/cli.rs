@@ -1,20 +1,11 @@
 //! The `kernel` command line: exit codes, messages, outputs.
 
+mod common;
+
+use common::{kernel, stderr};
 use formats::{Light, Renderer, Triangle};
 use kernel::testutil::SceneBuilder;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn kernel(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kernel"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// A quad under a point light, as a blob file in `dir`: the square
 /// [-1, 1]^2 at z = 0 (grey diffuse), a point light of power 50 at the eye

@@ -1,22 +1,9 @@
 //! `kernel converge`: the CSV, the reference, the plot, the errors.
 
+mod common;
+
+use common::{kernel, s, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn kernel(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kernel"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// A grey floor lit by an area light above it, seen from above at an angle:
 /// soft light, no fireflies, so the error falls steadily with spp.

@@ -1,29 +1,13 @@
 //! `kernel trace`: exit codes, the JSON line, the hits file, thread-count
 //! independence, on blobs built here with `kernel::testutil::SceneBuilder`.
 
+mod common;
+
+use common::{kernel, s, stderr, stdout};
 use formats::{BvhNode, Triangle};
 use kernel::testutil::SceneBuilder;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn kernel(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kernel"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use std::process::Output;
 
 /// Triangles 0 and 1: the square [-1, 1]^2 at z = 0 (0 below the diagonal
 /// x = y, 1 above it); triangle 2: a larger one at z = -1.
