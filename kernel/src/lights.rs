@@ -566,49 +566,21 @@ mod tests {
         let blob = formats::Blob::parse(buf.as_bytes()).unwrap();
         let accel = Accel::new(&blob);
         let materials = crate::shading::Materials::new(&blob).unwrap();
+        let lights = Lights::new(&blob);
         let mut bsdf = Bsdf::default();
         let mut stats = DirectStats::default();
         let mut rng = Rng::new(0, 0);
+        let mut direct_at = |o: Vec3, stats: &mut DirectStats| {
+            let ray = Ray::new(o, Vec3::NEG_Z);
+            let hit = accel.closest_hit(&ray, f32::INFINITY).unwrap();
+            let sp = SurfacePoint::new(&blob, &ray, &hit);
+            materials.bsdf(&sp, &mut bsdf);
+            direct(&lights, &accel, &sp, &bsdf, None, &mut rng, stats)
+        };
         // Under the occluder: shadowed; the other light is below the plane.
-        let ray = Ray::new(Vec3::new(0.1, 0.1, 0.5), Vec3::NEG_Z);
-        let sp = SurfacePoint::new(
-            &blob,
-            &ray,
-            &accel.closest_hit(&ray, f32::INFINITY).unwrap(),
-        );
-        materials.bsdf(&sp, &mut bsdf);
-        assert_eq!(
-            direct(
-                &Lights::new(&blob),
-                &accel,
-                &sp,
-                &bsdf,
-                None,
-                &mut rng,
-                &mut stats
-            ),
-            Vec3::ZERO
-        );
+        assert_eq!(direct_at(Vec3::new(0.1, 0.1, 0.5), &mut stats), Vec3::ZERO);
         assert_eq!(stats.shadow_rays, 1);
         // Away from the occluder: lit.
-        let ray = Ray::new(Vec3::new(2.0, 0.0, 0.5), Vec3::NEG_Z);
-        let sp = SurfacePoint::new(
-            &blob,
-            &ray,
-            &accel.closest_hit(&ray, f32::INFINITY).unwrap(),
-        );
-        materials.bsdf(&sp, &mut bsdf);
-        assert!(
-            direct(
-                &Lights::new(&blob),
-                &accel,
-                &sp,
-                &bsdf,
-                None,
-                &mut rng,
-                &mut stats
-            )
-            .x > 0.0
-        );
+        assert!(direct_at(Vec3::new(2.0, 0.0, 0.5), &mut stats).x > 0.0);
     }
 }
