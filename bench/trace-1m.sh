@@ -226,14 +226,17 @@ for q in ("closest", "any"):
     if a and b:
         print(f"kiln 2-thread speed-up, {q}: {a[0] / b[0]:.2f}x")
 
-print("\n| build | median ms | runs |")
-print("|---|---|---|")
+tris = next((r["triangles"] for r in recs if "triangles" in r), None)
+print("\n| build | median ms | Mtris/s | runs |")
+print("|---|---|---|---|")
 acc = "accel" if ("scenec", "accel") in phases else None
 for key in sorted(phases):
     who, ph = key
     if who == "scenec" and ph not in ("accel", "total"):
         continue
-    print(f"| {who} {ph} | {med(phases[key]):.1f} | {len(phases[key])} |")
+    ms = med(phases[key])
+    rate = f"{tris / ms / 1e3:.2f}" if tris and ph in ("accel", "build") else "-"
+    print(f"| {who} {ph} | {ms:.1f} | {rate} | {len(phases[key])} |")
 if acc is None:
     print("(scenec --timings has no `accel` phase yet: its total is shown)")
 
