@@ -176,23 +176,8 @@ impl AssetCache {
         let key = canonical(path)?;
         let slot = Arc::clone(lock(&self.objs).entry(key.clone()).or_default());
         slot.get_or_init(|| {
-            let (size, mtime_ns) = stat(path).map_err(|e| AssetError::io(path, &e))?;
-            let bytes = read_file(path)?;
-            self.decodes.fetch_add(1, Ordering::Relaxed);
-            // Hash on one core while the other parses.
-            let (hash, mesh) = rayon::join(
-                || crate::formats_checksum(&bytes),
-                || obj::parse_obj(&bytes, path),
-            );
-            lock(&self.hashes).insert(
-                key,
-                InputRecord {
-                    hash,
-                    size,
-                    mtime_ns,
-                },
-            );
-            mesh.map(Arc::new)
+            self.read_with(path, key, |bytes| obj::parse_obj(bytes, path))?
+                .map(Arc::new)
         })
         .clone()
     }
@@ -206,8 +191,8 @@ impl AssetCache {
                 .or_default(),
         );
         slot.get_or_init(|| {
-            let bytes = self.read(path, key)?;
-            image::decode_texture(&bytes, path, usage).map(Arc::new)
+            self.read_with(path, key, |bytes| image::decode_texture(bytes, path, usage))?
+                .map(Arc::new)
         })
         .clone()
     }
@@ -234,11 +219,19 @@ impl AssetCache {
         self.decodes.load(Ordering::Relaxed)
     }
 
-    fn read(&self, path: &Path, key: PathBuf) -> Result<Vec<u8>, AssetError> {
+    /// Reads the file at `path` (recorded under `key`: its stat, taken
+    /// first, and its hash) and returns what `decode` makes of its bytes;
+    /// the hash is computed on one core while `decode` runs on the other.
+    fn read_with<T: Send>(
+        &self,
+        path: &Path,
+        key: PathBuf,
+        decode: impl FnOnce(&[u8]) -> T + Send,
+    ) -> Result<T, AssetError> {
         let (size, mtime_ns) = stat(path).map_err(|e| AssetError::io(path, &e))?;
         let bytes = read_file(path)?;
         self.decodes.fetch_add(1, Ordering::Relaxed);
-        let hash = *blake3::hash(&bytes).as_bytes();
+        let (hash, decoded) = rayon::join(|| crate::formats_checksum(&bytes), || decode(&bytes));
         lock(&self.hashes).insert(
             key,
             InputRecord {
@@ -247,7 +240,7 @@ impl AssetCache {
                 mtime_ns,
             },
         );
-        Ok(bytes)
+        Ok(decoded)
     }
 }
 
