@@ -379,23 +379,26 @@ pub fn direct_v<V: Variant, I: Intersector>(
 ) -> Vec3 {
     let mut sum = Vec3::ZERO;
     let shadows = lights.blob.features.contains(formats::FeatureSet::SHADOWS);
-    let mut untraced = 0;
+    let mut traced = 0;
     direct_samples_v::<V>(lights, sp, bsdf, mis, rng, stats, |c, shadow, t_max| {
-        if !shadows {
-            untraced += 1;
-            sum += c;
-        } else if !accel.any_hit(&shadow, t_max) {
-            sum += c;
+        // Without `shadows` nothing can cast one: no ray is traced.
+        if shadows {
+            traced += 1;
+            if accel.any_hit(&shadow, t_max) {
+                return;
+            }
         }
+        sum += c;
     });
-    stats.shadow_rays -= untraced;
+    stats.shadow_rays += traced;
     sum
 }
 
 /// The light samples of [`direct_v`], each with its shadow ray, before
 /// any is traced: `shadow(c, ray, t_max)` is called, light by light, for
 /// every contribution `c` that counts if `ray` is unoccluded in
-/// `(0, t_max]` (and `stats.shadow_rays` counts them). [`direct_v`] is
+/// `(0, t_max]` (the caller counts the rays it traces in
+/// `stats.shadow_rays`). [`direct_v`] is
 /// the sum of the unoccluded `c` in this order; a renderer that traces the
 /// shadow rays of many paths together gets the same sum.
 #[inline]
@@ -439,7 +442,6 @@ pub fn direct_samples_v<V: Variant>(
             stats.guarded += 1;
             continue;
         }
-        stats.shadow_rays += 1;
         shadow(c, s.shadow, s.t_max);
     }
 }

@@ -43,7 +43,7 @@
 //! the next, as a renderer's single queries do. The results depend neither
 //! on the thread count nor on the mode.
 
-use crate::geometry::{Intersector, Ray};
+use crate::geometry::{Hit, Intersector, OneAtATime, Ray};
 use glam::Vec3;
 use rayon::prelude::*;
 use std::io::Write;
@@ -116,6 +116,25 @@ impl RayHit {
     /// Whether the ray hit something.
     pub fn is_hit(&self) -> bool {
         self.t.is_finite()
+    }
+
+    /// The record of a closest-hit answer.
+    #[inline]
+    pub fn closest(hit: Option<Hit>) -> RayHit {
+        hit.map_or(RayHit::MISS, |h| RayHit { t: h.t, tri: h.tri })
+    }
+
+    /// The record of an any-hit answer: `t = 0` and no triangle for a hit.
+    #[inline]
+    pub fn any(hit: bool) -> RayHit {
+        if hit {
+            RayHit {
+                t: 0.0,
+                tri: NO_TRIANGLE,
+            }
+        } else {
+            RayHit::MISS
+        }
     }
 }
 
@@ -195,39 +214,14 @@ pub fn read_rays(path: &Path) -> Result<Vec<Ray>, TraceError> {
 #[inline]
 pub fn trace_one<I: Intersector + ?Sized>(accel: &I, ray: &Ray, query: Query) -> RayHit {
     match query {
-        Query::Closest => match accel.closest_hit(ray, f32::INFINITY) {
-            Some(h) => RayHit { t: h.t, tri: h.tri },
-            None => RayHit::MISS,
-        },
-        Query::Any => {
-            if accel.any_hit(ray, f32::INFINITY) {
-                RayHit {
-                    t: 0.0,
-                    tri: NO_TRIANGLE,
-                }
-            } else {
-                RayHit::MISS
-            }
-        }
+        Query::Closest => RayHit::closest(accel.closest_hit(ray, f32::INFINITY)),
+        Query::Any => RayHit::any(accel.any_hit(ray, f32::INFINITY)),
     }
 }
 
-/// Traces a chunk of rays through the batch queries (which interleave
-/// rays), in slices of `BATCH`, or one ray at a time.
-fn trace_chunk<I: Intersector + ?Sized>(
-    accel: &I,
-    rays: &[Ray],
-    out: &mut [RayHit],
-    query: Query,
-    interleave: bool,
-) {
+/// Traces a chunk of rays through the batch queries, in slices of `BATCH`.
+fn trace_chunk<I: Intersector + ?Sized>(accel: &I, rays: &[Ray], out: &mut [RayHit], query: Query) {
     const BATCH: usize = 256;
-    if !interleave {
-        for (ray, hit) in rays.iter().zip(out) {
-            *hit = trace_one(accel, ray, query);
-        }
-        return;
-    }
     let mut queries = [(Ray::new(Vec3::ZERO, Vec3::Z), f32::INFINITY); BATCH];
     for (rays, out) in rays.chunks(BATCH).zip(out.chunks_mut(BATCH)) {
         for (q, ray) in queries.iter_mut().zip(rays) {
@@ -239,21 +233,14 @@ fn trace_chunk<I: Intersector + ?Sized>(
                 let mut hits = [None; BATCH];
                 accel.closest_hits(queries, &mut hits);
                 for (o, h) in out.iter_mut().zip(hits) {
-                    *o = h.map_or(RayHit::MISS, |h| RayHit { t: h.t, tri: h.tri });
+                    *o = RayHit::closest(h);
                 }
             }
             Query::Any => {
                 let mut hits = [false; BATCH];
                 accel.any_hits(queries, &mut hits);
                 for (o, h) in out.iter_mut().zip(hits) {
-                    *o = if h {
-                        RayHit {
-                            t: 0.0,
-                            tri: NO_TRIANGLE,
-                        }
-                    } else {
-                        RayHit::MISS
-                    };
+                    *o = RayHit::any(h);
                 }
             }
         }
@@ -280,13 +267,26 @@ pub fn trace_with<I: Intersector + ?Sized>(
     threads: Option<usize>,
     interleave: bool,
 ) -> Result<Traced, TraceError> {
+    if interleave {
+        trace_all(accel, rays, query, threads)
+    } else {
+        trace_all(&OneAtATime(accel), rays, query, threads)
+    }
+}
+
+fn trace_all<I: Intersector + ?Sized>(
+    accel: &I,
+    rays: &[Ray],
+    query: Query,
+    threads: Option<usize>,
+) -> Result<Traced, TraceError> {
     let threads = threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
     let mut hits = vec![RayHit::MISS; rays.len()];
     let elapsed = if threads == 1 {
         let start = Instant::now();
-        trace_chunk(accel, rays, &mut hits, query, interleave);
+        trace_chunk(accel, rays, &mut hits, query);
         start.elapsed()
     } else {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -302,7 +302,7 @@ pub fn trace_with<I: Intersector + ?Sized>(
             let start = Instant::now();
             hits.par_chunks_mut(CHUNK)
                 .zip(rays.par_chunks(CHUNK))
-                .for_each(|(out, rays)| trace_chunk(accel, rays, out, query, interleave));
+                .for_each(|(out, rays)| trace_chunk(accel, rays, out, query));
             start.elapsed()
         })
     };

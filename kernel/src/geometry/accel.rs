@@ -51,6 +51,20 @@ pub trait Intersector: Sync {
     }
 }
 
+/// `I` with batch queries that trace each ray to the end before the next
+/// (the trait's own loops), for timing against the interleaving ones.
+pub struct OneAtATime<'a, I: ?Sized>(pub &'a I);
+
+impl<I: Intersector + ?Sized> Intersector for OneAtATime<'_, I> {
+    fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        self.0.closest_hit(ray, t_max)
+    }
+
+    fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
+        self.0.any_hit(ray, t_max)
+    }
+}
+
 /// Whether hit triangle `a` wins a tie (equal `t`) against `b`: the one
 /// earlier in document order (`order[i].source`, SEMANTICS §10), then the
 /// lower blob index. An empty `order` (a blob-free test intersector) leaves

@@ -794,6 +794,26 @@ const LANES: usize = 8;
 /// cheaper there than switching between walkers.
 const INTERLEAVE_FROM: usize = 16 * 1024;
 
+/// The batch queries: `rays` traced with walkers `new` makes, interleaved
+/// above [`INTERLEAVE_FROM`] triangles, else one after the other.
+#[inline(always)]
+fn batch<W: Walk, N: WideNode>(
+    bvh: &Wide4Intersector<N>,
+    new: impl Fn() -> W,
+    rays: &[(Ray, f32)],
+    out: &mut [W::Out],
+) {
+    if bvh.triangles.len() <= INTERLEAVE_FROM {
+        let mut w = new();
+        for ((ray, t_max), o) in rays.iter().zip(out) {
+            *o = run(&mut w, ray, *t_max);
+        }
+    } else {
+        let mut w = [(); LANES].map(|_| new());
+        interleave(&mut w, rays, out);
+    }
+}
+
 /// Traces `rays` (each with its `t_max`) with `LANES` walkers, each taking
 /// the next ray when its own is done; `out[i]` is ray `i`'s answer, the
 /// same as [`run`] gives.
@@ -1110,15 +1130,7 @@ fn closest_batch<B: ChildBoxes, N: WideNode>(
     rays: &[(Ray, f32)],
     out: &mut [Option<Hit>],
 ) {
-    if bvh.triangles.len() <= INTERLEAVE_FROM {
-        let mut w = ClosestWalk::<B, N>::new(bvh);
-        for ((ray, t_max), o) in rays.iter().zip(out) {
-            *o = run(&mut w, ray, *t_max);
-        }
-        return;
-    }
-    let mut w = [(); LANES].map(|_| ClosestWalk::<B, N>::new(bvh));
-    interleave(&mut w, rays, out);
+    batch(bvh, || ClosestWalk::<B, N>::new(bvh), rays, out);
 }
 
 #[inline(always)]
@@ -1127,15 +1139,7 @@ fn any_batch<B: ChildBoxes, N: WideNode>(
     rays: &[(Ray, f32)],
     out: &mut [bool],
 ) {
-    if bvh.triangles.len() <= INTERLEAVE_FROM {
-        let mut w = AnyWalk::<B, N>::new(bvh);
-        for ((ray, t_max), o) in rays.iter().zip(out) {
-            *o = run(&mut w, ray, *t_max);
-        }
-        return;
-    }
-    let mut w = [(); LANES].map(|_| AnyWalk::<B, N>::new(bvh));
-    interleave(&mut w, rays, out);
+    batch(bvh, || AnyWalk::<B, N>::new(bvh), rays, out);
 }
 
 #[cfg(test)]

@@ -44,7 +44,7 @@
 
 use super::{PixelRenderer, RenderStats};
 use crate::geometry::bvh4::prefetch_record;
-use crate::geometry::{spawn_ray, Hit, Intersector, Ray};
+use crate::geometry::{spawn_ray, Hit, Intersector, OneAtATime, Ray};
 use crate::lights::{direct_samples_v, emitted, emitted_along, DirectStats};
 use crate::sampling::{mix64, power_heuristic, r2, Rng};
 use crate::scene::Scene;
@@ -196,9 +196,6 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             shadows.contrib.push(c);
         });
         p.direct = Some((p.beta, first, shadows.rays.len() as u32));
-        if s.shadows {
-            stats.shadow_rays += ds.shadow_rays;
-        }
         stats.guarded += ds.guarded;
         if !can_continue {
             return false;
@@ -240,7 +237,12 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
     /// the same bit for bit as tracing the paths one by one; the batches let
     /// the intersector overlap the rays' memory waits.
     fn trace_paths(&self, scratch: &mut PathScratch, stats: &mut RenderStats) {
-        let accel = &self.scene.accel;
+        let one = OneAtATime(&self.scene.accel);
+        let accel: &dyn Intersector = if self.one_at_a_time {
+            &one
+        } else {
+            &self.scene.accel
+        };
         let PathScratch {
             bsdf,
             paths,
@@ -258,13 +260,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             queries.extend(live.iter().map(|&i| (paths[i as usize].ray, f32::INFINITY)));
             hits.clear();
             hits.resize(queries.len(), None);
-            if self.one_at_a_time {
-                for ((ray, t_max), h) in queries.iter().zip(hits.iter_mut()) {
-                    *h = accel.closest_hit(ray, *t_max);
-                }
-            } else {
-                accel.closest_hits(queries, hits);
-            }
+            accel.closest_hits(queries, hits);
             // The records shading reads, for every hit at once, so that
             // their cache misses overlap.
             let blob = self.scene.blob;
@@ -284,14 +280,10 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             }
             occluded.clear();
             occluded.resize(shadows.rays.len(), false);
-            if !self.scene.shadows {
-                // Nothing can cast a shadow: every sample counts.
-            } else if self.one_at_a_time {
-                for ((ray, t_max), o) in shadows.rays.iter().zip(occluded.iter_mut()) {
-                    *o = accel.any_hit(ray, *t_max);
-                }
-            } else {
+            // Without `shadows` nothing can cast one: every sample counts.
+            if self.scene.shadows {
                 accel.any_hits(&shadows.rays, occluded);
+                stats.shadow_rays += shadows.rays.len() as u64;
             }
             // Every path shaded in this round, continuing or not.
             for &i in live.iter() {
@@ -379,22 +371,27 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
     ) {
         let s = self.scene;
         let spp = self.config.spp;
-        // Samples in pixel order, then sample order: (x, k).
+        let width = s.camera.width() as u64;
+        let seed = self.seed;
+        // Samples in pixel order, then sample order: (x, pixel, offset, k),
+        // with the pixel's R2 rotation `offset`.
         let mut jobs = xs
             .clone()
-            .flat_map(|x| (0..spp).map(move |k| (x, k)))
+            .flat_map(|x| {
+                let pixel = y as u64 * width + x as u64;
+                let key = mix64(mix64(seed ^ 0xc0ffee) ^ pixel);
+                let offset = [
+                    (key >> 40) as f32 * (1.0 / (1u64 << 24) as f32),
+                    ((key >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32),
+                ];
+                (0..spp).map(move |k| (x, pixel, offset, k))
+            })
             .peekable();
         let mut sums: Vec<Vec3> = vec![Vec3::ZERO; xs.len()];
         while jobs.peek().is_some() {
             scratch.paths.clear();
             let mut owners = Vec::with_capacity(WAVEFRONT);
-            for (x, k) in jobs.by_ref().take(WAVEFRONT) {
-                let pixel = y as u64 * s.camera.width() as u64 + x as u64;
-                let key = mix64(mix64(self.seed ^ 0xc0ffee) ^ pixel);
-                let offset = [
-                    (key >> 40) as f32 * (1.0 / (1u64 << 24) as f32),
-                    ((key >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32),
-                ];
+            for (x, pixel, offset, k) in jobs.by_ref().take(WAVEFRONT) {
                 let ray = if self.config.jitter {
                     let j = r2(k, offset);
                     s.camera.ray(x as f64 + j[0] as f64, y as f64 + j[1] as f64)
