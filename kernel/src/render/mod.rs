@@ -195,16 +195,13 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
     })
 }
 
-/// A renderer as the tile driver sees it: radiance for one pixel, or for
-/// a span of a row at once.
+/// A renderer as the tile driver sees it: the values of a span of a row's
+/// pixels at once (so that their rays can be traced together).
 pub trait PixelRenderer: Sync {
-    /// Per-thread scratch space, reused from pixel to pixel.
+    /// Per-thread scratch space, reused from span to span.
     type Scratch: Default;
-    /// The pixel's value (any value; the driver guards non-finite ones).
-    fn pixel(&self, x: u32, y: u32, scratch: &mut Self::Scratch, stats: &mut RenderStats) -> Vec3;
-    /// The values of pixels `xs` of row `y`, appended to `out` in order:
-    /// each what [`PixelRenderer::pixel`] gives. Renderers that trace the
-    /// span's rays together override it.
+    /// The values of pixels `xs` of row `y`, appended to `out` in order
+    /// (any values; the driver guards non-finite ones).
     fn span(
         &self,
         y: u32,
@@ -212,11 +209,7 @@ pub trait PixelRenderer: Sync {
         scratch: &mut Self::Scratch,
         stats: &mut RenderStats,
         out: &mut Vec<Vec3>,
-    ) {
-        for x in xs {
-            out.push(self.pixel(x, y, scratch, stats));
-        }
-    }
+    );
 }
 
 const TILE: u32 = 16;

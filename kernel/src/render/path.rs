@@ -355,12 +355,6 @@ const WAVEFRONT: usize = 256;
 impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
     type Scratch = PathScratch;
 
-    fn pixel(&self, x: u32, y: u32, scratch: &mut PathScratch, stats: &mut RenderStats) -> Vec3 {
-        let mut out = Vec::with_capacity(1);
-        self.span(y, x..x + 1, scratch, stats, &mut out);
-        out[0]
-    }
-
     fn span(
         &self,
         y: u32,
