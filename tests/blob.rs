@@ -35,18 +35,26 @@ fn every_truncation_is_an_error() {
 #[test]
 fn flipped_bytes_are_errors_not_panics() {
     let blob = cornell();
-    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
-    for _ in 0..3000 {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        let mut b = blob.clone();
-        let i = (x % b.len() as u64) as usize;
-        b[i] ^= 1 << (x >> 60 & 7);
+    for (i, b) in bit_flips(&blob, 0x9e37_79b9_7f4a_7c15) {
         // The header and table have their own checksum, every section
         // its own, and padding must be zero: no flip goes unnoticed.
         assert!(parse(&b).is_err(), "flipping byte {i} went unnoticed");
     }
+}
+
+/// 3000 copies of `blob`, each with one bit flipped (xorshift from `seed`
+/// picks it), with the index of the flipped byte.
+fn bit_flips(blob: &[u8], seed: u64) -> impl Iterator<Item = (usize, Vec<u8>)> + '_ {
+    let mut x = seed;
+    (0..3000).map(move |_| {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        let mut b = blob.to_vec();
+        let i = (x % b.len() as u64) as usize;
+        b[i] ^= 1 << (x >> 60 & 7);
+        (i, b)
+    })
 }
 
 #[test]
@@ -105,15 +113,8 @@ fn trusted_parsing_still_checks_every_index() {
     for len in 0..blob.len() {
         assert!(trusted(&blob[..len]).is_err(), "truncated to {len} bytes");
     }
-    let mut x: u64 = 0x2545_f491_4f6c_dd1d;
     let mut accepted = 0;
-    for _ in 0..3000 {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        let mut b = blob.clone();
-        let i = (x % b.len() as u64) as usize;
-        b[i] ^= 1 << (x >> 60 & 7);
+    for (_, b) in bit_flips(&blob, 0x2545_f491_4f6c_dd1d) {
         accepted += trusted(&b).is_ok() as u32;
     }
     // Flips in vertex data are accepted (that is what trusting means).
