@@ -40,6 +40,10 @@ use std::f32::consts::PI;
 #[derive(Clone, Debug)]
 pub struct Lights<'a> {
     pub blob: &'a Blob<'a>,
+    /// Whether shadow rays are traced: only when a shadow may be cast
+    /// ([`formats::FeatureSet::SHADOWS`]); otherwise every light sample is
+    /// unoccluded and no ray is traced for it.
+    pub shadows: bool,
     emitters: Vec<EmitterGeom>,
 }
 
@@ -77,7 +81,11 @@ impl<'a> Lights<'a> {
                 }
             })
             .collect();
-        Lights { blob, emitters }
+        Lights {
+            blob,
+            shadows: blob.features.contains(formats::FeatureSet::SHADOWS),
+            emitters,
+        }
     }
 }
 
@@ -378,7 +386,7 @@ pub fn direct_v<V: Variant, I: Intersector>(
     stats: &mut DirectStats,
 ) -> Vec3 {
     let mut sum = Vec3::ZERO;
-    let shadows = lights.blob.features.contains(formats::FeatureSet::SHADOWS);
+    let shadows = lights.shadows;
     let mut traced = 0;
     direct_samples_v::<V>(lights, sp, bsdf, mis, rng, stats, |c, shadow, t_max| {
         // Without `shadows` nothing can cast one: no ray is traced.

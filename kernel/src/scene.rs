@@ -16,10 +16,6 @@ pub struct Scene<'a> {
     pub materials: Materials<'a>,
     pub lights: Lights<'a>,
     pub camera: PinholeCamera,
-    /// Whether shadow rays are traced: only when a shadow may be cast
-    /// ([`formats::FeatureSet::SHADOWS`]); otherwise every light sample is
-    /// unoccluded and no ray is traced for it.
-    pub shadows: bool,
 }
 
 impl<'a> Scene<'a> {
@@ -30,7 +26,6 @@ impl<'a> Scene<'a> {
             materials: Materials::new(blob)?,
             lights: Lights::new(blob),
             camera: PinholeCamera::new(&blob.manifest.camera),
-            shadows: blob.features.contains(formats::FeatureSet::SHADOWS),
         })
     }
 }

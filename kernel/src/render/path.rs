@@ -281,7 +281,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             occluded.clear();
             occluded.resize(shadows.rays.len(), false);
             // Without `shadows` nothing can cast one: every sample counts.
-            if self.scene.shadows {
+            if self.scene.lights.shadows {
                 accel.any_hits(&shadows.rays, occluded);
                 stats.shadow_rays += shadows.rays.len() as u64;
             }
