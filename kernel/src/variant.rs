@@ -46,7 +46,7 @@ const ALWAYS: FeatureSet = FeatureSet(
         | FeatureSet::DIRECTIONAL_LIGHT.0
         | FeatureSet::BVH.0
         | FeatureSet::UVS.0
-        // Decided at run time (`Scene::shadows`), or not used by the kernel.
+        // Decided at run time (`Lights::shadows`), or not used by the kernel.
         | FeatureSet::SHADOWS.0
         | FeatureSet::EMITTER_SEEN.0,
 );
