@@ -116,7 +116,8 @@ pub trait WideNode: Copy + Sync + std::fmt::Debug {
     /// The child-box tests with `B`'s implementation: bit `i` of the mask
     /// for slot `i`, entry distances in the first 4 or 8 lanes.
     fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 8]);
-    fn is_empty(&self, s: usize) -> bool;
+    /// Bit `s` set for every slot that holds a child.
+    fn used(&self) -> u32;
     fn child(&self, s: usize) -> u32;
     fn count(&self, s: usize) -> u32;
 }
@@ -128,8 +129,8 @@ impl WideNode for Bvh4Node {
         widen(B::test(self, ray, limit))
     }
     #[inline(always)]
-    fn is_empty(&self, s: usize) -> bool {
-        self.is_empty_slot(s)
+    fn used(&self) -> u32 {
+        (0..4).fold(0, |m, s| m | ((!self.is_empty_slot(s) as u32) << s))
     }
     #[inline(always)]
     fn child(&self, s: usize) -> u32 {
@@ -148,8 +149,8 @@ impl WideNode for Bvh4QNode {
         widen(B::test_q(self, ray, limit))
     }
     #[inline(always)]
-    fn is_empty(&self, s: usize) -> bool {
-        self.is_empty_slot(s)
+    fn used(&self) -> u32 {
+        self.used as u32
     }
     #[inline(always)]
     fn child(&self, s: usize) -> u32 {
@@ -168,8 +169,8 @@ impl WideNode for Bvh8QNode {
         B::test_q8(self, ray, limit)
     }
     #[inline(always)]
-    fn is_empty(&self, s: usize) -> bool {
-        self.is_empty_slot(s)
+    fn used(&self) -> u32 {
+        self.used as u32
     }
     #[inline(always)]
     fn child(&self, s: usize) -> u32 {
@@ -193,6 +194,9 @@ pub struct Wide4Intersector<'a, N: WideNode> {
     pub triangles: &'a [Triangle],
     pub nodes: &'a [N],
     simd: Simd,
+    /// Whether hit children are prefetched: only above [`INTERLEAVE_FROM`]
+    /// triangles, where they may not be in the caches.
+    prefetch: bool,
     /// Tie-break keys (empty: blob order), see [`Wide4Intersector::with_order`].
     order: &'a [formats::TriInfo],
 }
@@ -213,6 +217,7 @@ impl<'a, N: WideNode> Wide4Intersector<'a, N> {
             triangles,
             nodes,
             simd: Simd::detect(),
+            prefetch: triangles.len() > INTERLEAVE_FROM,
             order: &[],
         }
     }
@@ -227,6 +232,7 @@ impl<'a, N: WideNode> Wide4Intersector<'a, N> {
             triangles,
             nodes,
             simd,
+            prefetch: triangles.len() > INTERLEAVE_FROM,
             order: &[],
         })
     }
@@ -956,22 +962,22 @@ impl<B: ChildBoxes, N: WideNode> Walk for ClosestWalk<'_, '_, B, N> {
             }
         } else {
             let node = &bvh.nodes[cur.child as usize];
-            let (mut mask, t) = node.test::<B>(&self.slab, self.cull);
+            let (mask, t) = node.test::<B>(&self.slab, self.cull);
+            let mut mask = mask & node.used();
             // Hit children sorted near to far (stable: slot order on ties).
             let mut hits = [ROOT; 8];
             let mut n = 0;
             while mask != 0 {
                 let s = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                if node.is_empty(s) {
-                    continue;
-                }
                 let e = Entry {
                     child: node.child(s),
                     count: node.count(s),
                     t: t[s],
                 };
-                prefetch_child(bvh, e.child, e.count);
+                if bvh.prefetch {
+                    prefetch_child(bvh, e.child, e.count);
+                }
                 let mut j = n;
                 while j > 0 && hits[j - 1].t > e.t {
                     hits[j] = hits[j - 1];
@@ -1081,15 +1087,15 @@ impl<B: ChildBoxes, N: WideNode> Walk for AnyWalk<'_, '_, B, N> {
             }
         } else {
             let node = &bvh.nodes[child as usize];
-            let (mut mask, _) = node.test::<B>(&self.slab, self.cull);
+            let (mask, _) = node.test::<B>(&self.slab, self.cull);
+            let mut mask = mask & node.used();
             while mask != 0 {
                 let s = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                if node.is_empty(s) {
-                    continue;
-                }
                 let (child, count) = (node.child(s), node.count(s));
-                prefetch_child(bvh, child, count);
+                if bvh.prefetch {
+                    prefetch_child(bvh, child, count);
+                }
                 if self.sp == STACK {
                     return Some(bvh.linear().any_hit(&self.ray, self.t_max));
                 }

@@ -68,11 +68,21 @@ impl ShearedRay {
     }
 
     /// `p - o`, permuted.
-    #[inline]
+    #[inline(always)]
     fn local(&self, p: Vec3) -> Vec3 {
         let p = p.to_array();
         let [kx, ky, kz] = self.k;
-        Vec3::new(p[kx] - self.o[kx], p[ky] - self.o[ky], p[kz] - self.o[kz])
+        // Safety: `k` is a permutation of 0, 1, 2 (`new` and `placeholder`
+        // build it so and nothing else writes it), so every index is in
+        // bounds of the three-element arrays. Unchecked because the
+        // checks were a fifth of the cost of a triangle test.
+        unsafe {
+            Vec3::new(
+                p.get_unchecked(kx) - self.o.get_unchecked(kx),
+                p.get_unchecked(ky) - self.o.get_unchecked(ky),
+                p.get_unchecked(kz) - self.o.get_unchecked(kz),
+            )
+        }
     }
 }
 
