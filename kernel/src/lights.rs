@@ -51,6 +51,8 @@ pub struct Lights<'a> {
 #[derive(Clone, Copy, Debug)]
 struct EmitterGeom {
     v: [Vec3; 3],
+    /// `v` in `f64`, as solid-angle sampling takes it.
+    dv: [DVec3; 3],
     setup: TriangleSetup,
     /// `(v1 - v0) x (v2 - v0)` in `f64`.
     cross: DVec3,
@@ -74,6 +76,7 @@ impl<'a> Lights<'a> {
                 let cross = (dv[1] - dv[0]).cross(dv[2] - dv[0]);
                 EmitterGeom {
                     v,
+                    dv,
                     setup: TriangleSetup::new(dv),
                     cross,
                     area: 0.5 * cross.length(),
@@ -258,8 +261,7 @@ pub fn sample(
             }
             // By solid angle where the triangle subtends enough of it, else
             // by area (pbrt-v4's rule); `pdf` is in solid angle at q.
-            let dv = v.map(|x| x.as_dvec3());
-            let sph = SphericalTriangle::for_sampling_from(dv, &g.setup, cross, sp.p.as_dvec3());
+            let sph = SphericalTriangle::for_sampling_from(g.dv, &g.setup, cross, sp.p.as_dvec3());
             let (bary, omega) = match sph {
                 Some(sph) => (sph.sample([u[1], u[2]])?, Some(sph.omega)),
                 None => (sample_uniform_triangle([u[1], u[2]]), None),

@@ -262,9 +262,10 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             hits.resize(queries.len(), None);
             accel.closest_hits(queries, hits);
             // The records shading reads, for every hit at once, so that
-            // their cache misses overlap.
+            // their cache misses overlap (on scenes large enough to miss).
             let blob = self.scene.blob;
-            for h in hits.iter().flatten() {
+            let prefetch = blob.triangles.len() > PREFETCH_FROM;
+            for h in hits.iter().flatten().filter(|_| prefetch) {
                 let t = h.tri as usize;
                 prefetch_record(blob.triangles, t);
                 prefetch_record(blob.shading, t);
@@ -347,6 +348,11 @@ pub struct PathScratch {
     shadows: Shadows,
     occluded: Vec<bool>,
 }
+
+/// Scenes with more triangles than this may not have a hit's records in
+/// the caches: the wavefront prefetches them (as the BVH traversal
+/// prefetches nodes above the same size).
+const PREFETCH_FROM: usize = 16 * 1024;
 
 /// Paths traced together at most (a span's samples are cut into batches
 /// of this many).
