@@ -11,7 +11,10 @@
 //!
 //! [`pick`] chooses the narrowest variant that handles every feature of the
 //! scene; `--stats` names it, and `--variant general` forces the fully
-//! general one (for benchmarks: the image is the same bit for bit).
+//! general one (for benchmarks). The images agree within noise, not bit
+//! for bit: the specialised code rounds differently (a diffuse lobe's
+//! sampling weight is its albedo exactly), and a different last bit can
+//! flip a Russian roulette decision and so change a path.
 
 use formats::FeatureSet;
 
