@@ -355,65 +355,52 @@ impl ChildBoxes for Scalar {
     #[inline(always)]
     fn test(node: &Bvh4Node, r: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
         let p: &[f32; 32] = bytemuck::cast_ref(node);
-        let mut mask = 0;
-        let mut t = [0.0f32; 4];
-        for (i, ti) in t.iter_mut().enumerate() {
-            let mut t0 = 0.0f32;
-            let mut t1 = limit;
-            for a in 0..3 {
-                let near = (p[4 * r.near[a] + i] - r.o[a]) * r.inv_d[a];
-                let far = (p[4 * r.far[a] + i] - r.o[a]) * r.inv_d[a] * FAR_SCALE;
-                // As `maxps`/`minps`: the second operand when either is NaN.
-                t0 = if near > t0 { near } else { t0 };
-                t1 = if far < t1 { far } else { t1 };
-            }
-            *ti = t0;
-            mask |= ((t0 <= t1) as u32) << i;
-        }
-        (mask, t)
+        scalar_slabs(|plane, i| p[4 * plane + i], r, limit)
     }
 
     #[inline(always)]
     fn test_q(node: &Bvh4QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 4]) {
-        let mut mask = 0;
-        let mut t = [0.0f32; 4];
         let scale = [node.scale(0), node.scale(1), node.scale(2)];
-        for (i, ti) in t.iter_mut().enumerate() {
-            let mut t0 = 0.0f32;
-            let mut t1 = limit;
-            for (a, &step) in scale.iter().enumerate() {
-                let plane = |p: usize| node.origin[a] + node.q[4 * p + i] as f32 * step;
-                let near = (plane(r.near[a]) - r.o[a]) * r.inv_d[a];
-                let far = (plane(r.far[a]) - r.o[a]) * r.inv_d[a] * FAR_SCALE;
-                t0 = if near > t0 { near } else { t0 };
-                t1 = if far < t1 { far } else { t1 };
-            }
-            *ti = t0;
-            mask |= ((t0 <= t1) as u32) << i;
-        }
-        (mask, t)
+        let decode = |plane: usize, i: usize| {
+            node.origin[plane % 3] + node.q[4 * plane + i] as f32 * scale[plane % 3]
+        };
+        scalar_slabs(decode, r, limit)
     }
 
     #[inline(always)]
     fn test_q8(node: &Bvh8QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
-        let mut mask = 0;
-        let mut t = [0.0f32; 8];
         let scale = [node.scale(0), node.scale(1), node.scale(2)];
-        for (i, ti) in t.iter_mut().enumerate() {
-            let mut t0 = 0.0f32;
-            let mut t1 = limit;
-            for (a, &step) in scale.iter().enumerate() {
-                let plane = |p: usize| node.origin[a] + node.q[8 * p + i] as f32 * step;
-                let near = (plane(r.near[a]) - r.o[a]) * r.inv_d[a];
-                let far = (plane(r.far[a]) - r.o[a]) * r.inv_d[a] * FAR_SCALE;
-                t0 = if near > t0 { near } else { t0 };
-                t1 = if far < t1 { far } else { t1 };
-            }
-            *ti = t0;
-            mask |= ((t0 <= t1) as u32) << i;
-        }
-        (mask, t)
+        let decode = |plane: usize, i: usize| {
+            node.origin[plane % 3] + node.q[8 * plane + i] as f32 * scale[plane % 3]
+        };
+        scalar_slabs(decode, r, limit)
     }
+}
+
+/// The slab tests of `W` slots, one at a time, where `plane(p, i)` is
+/// plane `p` (`min_x, min_y, min_z, max_x, max_y, max_z`) of slot `i`.
+#[inline(always)]
+fn scalar_slabs<const W: usize>(
+    plane: impl Fn(usize, usize) -> f32,
+    r: &SlabRay4,
+    limit: f32,
+) -> (u32, [f32; W]) {
+    let mut mask = 0;
+    let mut t = [0.0f32; W];
+    for (i, ti) in t.iter_mut().enumerate() {
+        let mut t0 = 0.0f32;
+        let mut t1 = limit;
+        for a in 0..3 {
+            let near = (plane(r.near[a], i) - r.o[a]) * r.inv_d[a];
+            let far = (plane(r.far[a], i) - r.o[a]) * r.inv_d[a] * FAR_SCALE;
+            // As `maxps`/`minps`: the second operand when either is NaN.
+            t0 = if near > t0 { near } else { t0 };
+            t1 = if far < t1 { far } else { t1 };
+        }
+        *ti = t0;
+        mask |= ((t0 <= t1) as u32) << i;
+    }
+    (mask, t)
 }
 
 /// The SSE child test (SSE2 instructions only; the variants differ in what
@@ -602,93 +589,31 @@ unsafe fn avx2_q8(node: &Bvh8QNode, r: &SlabRay4, limit: f32) -> (u32, [f32; 8])
 mod x86 {
     use super::*;
 
-    /// # Safety
-    /// The CPU must support SSE4.1.
-    #[target_feature(enable = "sse4.1")]
-    pub(super) unsafe fn closest_sse41<N: WideNode>(
-        b: &Wide4Intersector<N>,
-        ray: &Ray,
-        t_max: f32,
-    ) -> Option<Hit> {
-        closest::<Sse, N>(b, ray, t_max)
+    /// An entry point: `$inner` with child test `$boxes`, compiled with
+    /// `$feature` enabled (so that everything it inlines is too).
+    macro_rules! entry {
+        ($name:ident, $feature:literal, $boxes:ty, $inner:ident, ($($arg:ident: $ty:ty),*) -> $out:ty) => {
+            #[doc = concat!("`", stringify!($inner), "` compiled with ", $feature, ".")]
+            ///
+            /// # Safety
+            #[doc = concat!("The CPU must support ", $feature, ".")]
+            #[target_feature(enable = $feature)]
+            pub(super) unsafe fn $name<N: WideNode>(b: &Wide4Intersector<N>, $($arg: $ty),*) -> $out {
+                $inner::<$boxes, N>(b, $($arg),*)
+            }
+        };
     }
 
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn closest_avx2<N: WideNode>(
-        b: &Wide4Intersector<N>,
-        ray: &Ray,
-        t_max: f32,
-    ) -> Option<Hit> {
-        closest::<Avx2, N>(b, ray, t_max)
-    }
-
-    /// # Safety
-    /// The CPU must support SSE4.1.
-    #[target_feature(enable = "sse4.1")]
-    pub(super) unsafe fn closest_batch_sse41<N: WideNode>(
-        b: &Wide4Intersector<N>,
-        rays: &[(Ray, f32)],
-        out: &mut [Option<Hit>],
-    ) {
-        closest_batch::<Sse, N>(b, rays, out)
-    }
-
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn closest_batch_avx2<N: WideNode>(
-        b: &Wide4Intersector<N>,
-        rays: &[(Ray, f32)],
-        out: &mut [Option<Hit>],
-    ) {
-        closest_batch::<Avx2, N>(b, rays, out)
-    }
-
-    /// # Safety
-    /// The CPU must support SSE4.1.
-    #[target_feature(enable = "sse4.1")]
-    pub(super) unsafe fn any_batch_sse41<N: WideNode>(
-        b: &Wide4Intersector<N>,
-        rays: &[(Ray, f32)],
-        out: &mut [bool],
-    ) {
-        any_batch::<Sse, N>(b, rays, out)
-    }
-
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn any_batch_avx2<N: WideNode>(
-        b: &Wide4Intersector<N>,
-        rays: &[(Ray, f32)],
-        out: &mut [bool],
-    ) {
-        any_batch::<Avx2, N>(b, rays, out)
-    }
-
-    /// # Safety
-    /// The CPU must support SSE4.1.
-    #[target_feature(enable = "sse4.1")]
-    pub(super) unsafe fn any_sse41<N: WideNode>(
-        b: &Wide4Intersector<N>,
-        ray: &Ray,
-        t_max: f32,
-    ) -> bool {
-        any::<Sse, N>(b, ray, t_max)
-    }
-
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn any_avx2<N: WideNode>(
-        b: &Wide4Intersector<N>,
-        ray: &Ray,
-        t_max: f32,
-    ) -> bool {
-        any::<Avx2, N>(b, ray, t_max)
-    }
+    entry!(closest_sse41, "sse4.1", Sse, closest, (ray: &Ray, t_max: f32) -> Option<Hit>);
+    entry!(closest_avx2, "avx2", Avx2, closest, (ray: &Ray, t_max: f32) -> Option<Hit>);
+    entry!(any_sse41, "sse4.1", Sse, any, (ray: &Ray, t_max: f32) -> bool);
+    entry!(any_avx2, "avx2", Avx2, any, (ray: &Ray, t_max: f32) -> bool);
+    entry!(closest_batch_sse41, "sse4.1", Sse, closest_batch,
+        (rays: &[(Ray, f32)], out: &mut [Option<Hit>]) -> ());
+    entry!(closest_batch_avx2, "avx2", Avx2, closest_batch,
+        (rays: &[(Ray, f32)], out: &mut [Option<Hit>]) -> ());
+    entry!(any_batch_sse41, "sse4.1", Sse, any_batch, (rays: &[(Ray, f32)], out: &mut [bool]) -> ());
+    entry!(any_batch_avx2, "avx2", Avx2, any_batch, (rays: &[(Ray, f32)], out: &mut [bool]) -> ());
 }
 
 /// Asks the cache for the `lines` 64-byte lines from `p` on (a hint: no
