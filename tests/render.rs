@@ -591,3 +591,80 @@ fn interleaved_and_one_at_a_time_tracing_give_the_same_image() {
         );
     }
 }
+
+/// Light samples finished in SIMD lanes (diffuse variants) give the same
+/// image and counts, bit for bit, as the scalar code: on every bundled
+/// scene with light sources of every kind, attenuation, several area
+/// lights and every renderer, at 1 and 2 threads.
+#[test]
+fn light_samples_in_lanes_equal_the_scalar_ones() {
+    let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut diffuse = 0;
+    let mut names: Vec<_> = std::fs::read_dir(&scenes)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "xml"))
+        .collect();
+    names.sort();
+    // Two area lights (one attenuated) and a point light over a box.
+    let extra = r#"<scene>
+  <camera eye="0 1 -3" view="0 -0.2 1" fov="60" width="24" height="16"/>
+  <renderer type="pathtracing" samplesPerPixel="4"/>
+  <material id="w"><diffuse><albedo value="0.6 0.5 0.4"/></diffuse></material>
+  <triangleMesh><material ref="w"/>
+    <polygon><vertex v="-3 0 -3"/><vertex v="-3 0 3"/><vertex v="3 0 3"/><vertex v="3 0 -3"/></polygon>
+    <polygon><vertex v="-1 0 0"/><vertex v="-1 1 0"/><vertex v="1 1 0"/><vertex v="1 0 0"/></polygon>
+  </triangleMesh>
+  <light type="area" power="40"><triangleMesh>
+    <polygon><vertex v="-0.5 2 -0.5"/><vertex v="0.5 2 -0.5"/><vertex v="0.5 2 0.5"/><vertex v="-0.5 2 0.5"/></polygon>
+  </triangleMesh></light>
+  <light type="area" power="20 10 5" attenuation="0.5 0.2 1"><triangleMesh>
+    <triangle><vertex v="-2 0.01 1"/><vertex v="-1.5 0.01 1"/><vertex v="-2 0.8 1.2"/></triangle>
+  </triangleMesh></light>
+  <light type="point" position="1 1.5 -1" power="30"/>
+</scene>"#;
+    let mut blobs: Vec<(String, Vec<u8>)> = names
+        .iter()
+        .filter_map(|p| Some((p.display().to_string(), scenec::compile(p).output?.blob)))
+        .collect();
+    let (diags, out) = compile_text(extra, &[]);
+    blobs.push(("two area lights".into(), out.expect(&diags).blob));
+    for (name, bytes) in &blobs {
+        let buf = formats::AlignedBuf::new(bytes);
+        let blob = formats::Blob::parse(buf.as_bytes()).unwrap();
+        let v = kernel::variant::pick(blob.features);
+        if v.handles().contains(formats::FeatureSet::PHONG) {
+            continue;
+        }
+        diffuse += 1;
+        for threads in [1, 2] {
+            let at = |scalar| {
+                render(
+                    &blob,
+                    &RenderOptions {
+                        seed: 3,
+                        threads: Some(threads),
+                        spp: Some(4),
+                        scalar_light_samples: scalar,
+                        ..Default::default()
+                    },
+                )
+                .unwrap()
+            };
+            let (a, b) = (at(false), at(true));
+            assert_eq!(a.stats, b.stats, "{name}");
+            let bits = |im: &Image| {
+                im.pixels
+                    .iter()
+                    .flatten()
+                    .map(|x| x.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            assert!(
+                bits(&a.image) == bits(&b.image),
+                "{name}: the images differ"
+            );
+        }
+    }
+    assert!(diffuse >= 8, "only {diffuse} diffuse scenes");
+}

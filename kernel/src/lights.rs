@@ -32,6 +32,9 @@ use formats::{Blob, Light};
 use glam::{DVec3, Vec3};
 use std::f32::consts::PI;
 
+#[cfg(target_arch = "x86_64")]
+pub mod lanes;
+
 /// A blob's lights with what sampling them needs precomputed: per emitter
 /// triangle (as `blob.emitter_tris` lists them) its vertices, normal,
 /// area and [`TriangleSetup`], computed once per render instead of once per
@@ -429,30 +432,129 @@ pub fn direct_samples_v<V: Variant>(
         let Some(s) = sample(lights, light, sp, u) else {
             continue;
         };
-        if s.wi.dot(sp.ng) <= 0.0 {
-            continue;
+        if let Some(c) = contribution::<V>(sp, bsdf, mis, &s, stats) {
+            shadow(c, s.shadow, s.t_max);
         }
-        let mut f = bsdf.eval_cos_v::<V>(LobeSet::All, sp.wo, s.wi);
-        if let (true, Some(set), Some(light_pdf)) = (V::AREA_LIGHT, mis, s.mis_pdf) {
-            let f_set = if set == LobeSet::All {
-                f
-            } else {
-                bsdf.eval_cos_v::<V>(set, sp.wo, s.wi)
-            };
-            if f_set != Vec3::ZERO {
-                let w = power_heuristic(light_pdf, bsdf.pdf_v::<V>(set, sp.wo, s.wi));
-                f -= f_set * (1.0 - w);
+    }
+}
+
+/// What light sample `s` adds at `sp` if its shadow ray is unoccluded
+/// (see [`direct_samples_v`]); `None` when nothing, counting a non-finite
+/// value in `stats.guarded`.
+#[inline(always)]
+fn contribution<V: Variant>(
+    sp: &SurfacePoint,
+    bsdf: &Bsdf,
+    mis: Option<LobeSet>,
+    s: &LightSample,
+    stats: &mut DirectStats,
+) -> Option<Vec3> {
+    if s.wi.dot(sp.ng) <= 0.0 {
+        return None;
+    }
+    let mut f = bsdf.eval_cos_v::<V>(LobeSet::All, sp.wo, s.wi);
+    if let (true, Some(set), Some(light_pdf)) = (V::AREA_LIGHT, mis, s.mis_pdf) {
+        let f_set = if set == LobeSet::All {
+            f
+        } else {
+            bsdf.eval_cos_v::<V>(set, sp.wo, s.wi)
+        };
+        if f_set != Vec3::ZERO {
+            let w = power_heuristic(light_pdf, bsdf.pdf_v::<V>(set, sp.wo, s.wi));
+            f -= f_set * (1.0 - w);
+        }
+    }
+    if f.cmple(Vec3::ZERO).all() || s.incident == Vec3::ZERO {
+        return None;
+    }
+    let c = f.max(Vec3::ZERO) * s.incident;
+    if !c.is_finite() {
+        stats.guarded += 1;
+        return None;
+    }
+    Some(c)
+}
+
+/// The shadow entries of one wavefront round: a ray, the contribution it
+/// carries when unoccluded, and whether the entry holds a sample at all
+/// (an area-light sample queued for [`lanes::finish`] may turn out to
+/// give none).
+#[derive(Clone, Debug, Default)]
+pub struct ShadowQueue {
+    pub rays: Vec<(Ray, f32)>,
+    pub contrib: Vec<Vec3>,
+    pub live: Vec<bool>,
+    /// Area-light samples waiting for [`lanes::finish`].
+    #[cfg(target_arch = "x86_64")]
+    pub pending: lanes::Pending,
+}
+
+impl ShadowQueue {
+    pub fn clear(&mut self) {
+        self.rays.clear();
+        self.contrib.clear();
+        self.live.clear();
+        #[cfg(target_arch = "x86_64")]
+        self.pending.clear();
+    }
+
+    pub fn push(&mut self, ray: Ray, t_max: f32, c: Vec3, live: bool) {
+        self.rays.push((ray, t_max));
+        self.contrib.push(c);
+        self.live.push(live);
+    }
+
+    pub fn len(&self) -> usize {
+        self.rays.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rays.is_empty()
+    }
+}
+
+/// [`direct_samples_v`] for a variant whose materials are one diffuse
+/// lobe, into `queue`: the same entries in the same order, from the same
+/// random numbers, but an area-light sample only gets its entry reserved
+/// and its point on the light chosen here; [`lanes::finish`] computes the
+/// rest for all of them at once, the same values bit for bit.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn queue_samples_v<V: Variant>(
+    lights: &Lights,
+    sp: &SurfacePoint,
+    bsdf: &Bsdf,
+    mis: Option<LobeSet>,
+    rng: &mut Rng,
+    stats: &mut DirectStats,
+    queue: &mut ShadowQueue,
+) {
+    debug_assert!(V::SINGLE_DIFFUSE);
+    let Some(lobe) = bsdf.lobes.first() else {
+        return;
+    };
+    // With one diffuse lobe, MIS weighs the whole value (set `All`); any
+    // other set has no value to weigh.
+    let at = lanes::At {
+        sp,
+        lobe,
+        mis: V::AREA_LIGHT && mis == Some(LobeSet::All),
+    };
+    for (li, light) in lights.blob.manifest.lights.iter().enumerate() {
+        let u = [rng.uniform(), rng.uniform(), rng.uniform()];
+        if let Light::Area { .. } = light {
+            let slot = queue.len() as u32;
+            if queue.pending.queue(lights, li, &at, u, slot) {
+                queue.push(Ray::new(Vec3::ZERO, Vec3::Z), 0.0, Vec3::ZERO, false);
             }
-        }
-        if f.cmple(Vec3::ZERO).all() || s.incident == Vec3::ZERO {
             continue;
         }
-        let c = f.max(Vec3::ZERO) * s.incident;
-        if !c.is_finite() {
-            stats.guarded += 1;
+        let Some(s) = sample(lights, light, sp, u) else {
             continue;
+        };
+        if let Some(c) = contribution::<V>(sp, bsdf, mis, &s, stats) {
+            queue.push(s.shadow, s.t_max, c, true);
         }
-        shadow(c, s.shadow, s.t_max);
     }
 }
 

@@ -38,6 +38,9 @@ pub struct RenderOptions {
     /// Path tracing traces each ray to the end before the next, instead of
     /// a wavefront's rays together (same image; for timing).
     pub one_at_a_time: bool,
+    /// Area-light samples of diffuse variants are finished one at a time
+    /// instead of in AVX2 lanes (same image; for tests and timing).
+    pub scalar_light_samples: bool,
 }
 
 /// Counts of one render.
@@ -148,7 +151,8 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
             &scene,
             opts,
             path::PathTracer::<V>::new(&scene, opts.seed, path_config)
-                .one_at_a_time(opts.one_at_a_time),
+                .one_at_a_time(opts.one_at_a_time)
+                .scalar_light_samples(opts.scalar_light_samples),
         ));
         (image, stats, start.elapsed(), rayon::current_num_threads())
     };

@@ -45,7 +45,7 @@
 use super::{PixelRenderer, RenderStats};
 use crate::geometry::bvh4::prefetch_record;
 use crate::geometry::{spawn_ray, Hit, Intersector, OneAtATime, Ray};
-use crate::lights::{direct_samples_v, emitted, emitted_along, DirectStats};
+use crate::lights::{direct_samples_v, emitted, emitted_along, DirectStats, ShadowQueue};
 use crate::sampling::{mix64, power_heuristic, r2, Rng};
 use crate::scene::Scene;
 use crate::shading::{Bsdf, LobeSet, SurfacePoint};
@@ -125,6 +125,9 @@ pub struct PathTracer<'s, 'a, V: Variant> {
     /// rather than the renderer's own depth.
     capped: bool,
     one_at_a_time: bool,
+    /// Area-light samples finished in AVX2 lanes ([`crate::lights::lanes`]):
+    /// variants with one diffuse lobe, on CPUs with AVX2.
+    lanes: bool,
 }
 
 impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
@@ -137,6 +140,16 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             config,
             capped,
             one_at_a_time: false,
+            lanes: V::SINGLE_DIFFUSE && lanes_available(),
+        }
+    }
+
+    /// Finishes area-light samples one at a time even where lanes could
+    /// (same image; for tests and timing).
+    pub fn scalar_light_samples(self, yes: bool) -> Self {
+        PathTracer {
+            lanes: self.lanes && !yes,
+            ..self
         }
     }
 
@@ -159,7 +172,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         hit: Option<Hit>,
         bsdf: &mut Bsdf,
         stats: &mut RenderStats,
-        shadows: &mut Shadows,
+        shadows: &mut ShadowQueue,
     ) -> bool {
         let s = self.scene;
         let cfg = &self.config;
@@ -190,12 +203,22 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         let can_continue = continues && bsdf.can_sample_v::<V>(cfg.continuation);
         let mut ds = DirectStats::default();
         let mis = can_continue.then_some(cfg.continuation);
-        let first = shadows.rays.len() as u32;
-        direct_samples_v::<V>(&s.lights, &sp, bsdf, mis, &mut p.rng, &mut ds, |c, r, t| {
-            shadows.rays.push((r, t));
-            shadows.contrib.push(c);
-        });
-        p.direct = Some((p.beta, first, shadows.rays.len() as u32));
+        let first = shadows.len() as u32;
+        #[cfg(target_arch = "x86_64")]
+        let queued = self.lanes && {
+            crate::lights::queue_samples_v::<V>(
+                &s.lights, &sp, bsdf, mis, &mut p.rng, &mut ds, shadows,
+            );
+            true
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let queued = false;
+        if !queued {
+            direct_samples_v::<V>(&s.lights, &sp, bsdf, mis, &mut p.rng, &mut ds, |c, r, t| {
+                shadows.push(r, t, c, true);
+            });
+        }
+        p.direct = Some((p.beta, first, shadows.len() as u32));
         stats.guarded += ds.guarded;
         if !can_continue {
             return false;
@@ -252,6 +275,8 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             hits,
             shadows,
             occluded,
+            traced,
+            traced_hits,
         } = scratch;
         live.clear();
         live.extend(0..paths.len() as u32);
@@ -271,20 +296,66 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                 prefetch_record(blob.shading, t);
                 prefetch_record(blob.tri_info, t);
             }
-            shadows.rays.clear();
-            shadows.contrib.clear();
+            shadows.clear();
             next.clear();
             for (&i, &hit) in live.iter().zip(hits.iter()) {
                 if self.shade(&mut paths[i as usize], hit, bsdf, stats, shadows) {
                     next.push(i);
                 }
             }
+            #[cfg(target_arch = "x86_64")]
+            let reserved = !shadows.pending.is_empty();
+            #[cfg(target_arch = "x86_64")]
+            if reserved {
+                // Safety: `lanes` is set only where the CPU has AVX2.
+                stats.guarded += unsafe {
+                    crate::lights::lanes::finish(
+                        &shadows.pending,
+                        &mut shadows.rays,
+                        &mut shadows.contrib,
+                        &mut shadows.live,
+                    )
+                };
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            let reserved = false;
             occluded.clear();
-            occluded.resize(shadows.rays.len(), false);
-            // Without `shadows` nothing can cast one: every sample counts.
-            if self.scene.lights.shadows {
-                accel.any_hits(&shadows.rays, occluded);
-                stats.shadow_rays += shadows.rays.len() as u64;
+            occluded.resize(shadows.len(), false);
+            if !reserved {
+                // Without `shadows` nothing can cast one: every sample counts.
+                if self.scene.lights.shadows {
+                    accel.any_hits(&shadows.rays, occluded);
+                    stats.shadow_rays += shadows.len() as u64;
+                }
+            } else {
+                // Entries reserved for samples that gave none are skipped
+                // (marked occluded) and not traced.
+                traced.clear();
+                traced.extend(
+                    shadows
+                        .rays
+                        .iter()
+                        .zip(&shadows.live)
+                        .filter(|(_, &l)| l)
+                        .map(|(r, _)| *r),
+                );
+                let mut answers = std::mem::take(traced_hits);
+                answers.clear();
+                answers.resize(traced.len(), false);
+                if self.scene.lights.shadows {
+                    accel.any_hits(traced, &mut answers);
+                    stats.shadow_rays += traced.len() as u64;
+                }
+                let mut k = 0;
+                for (occ, &l) in occluded.iter_mut().zip(&shadows.live) {
+                    if l {
+                        *occ = answers[k];
+                        k += 1;
+                    } else {
+                        *occ = true;
+                    }
+                }
+                *traced_hits = answers;
             }
             // Every path shaded in this round, continuing or not.
             for &i in live.iter() {
@@ -328,13 +399,6 @@ pub struct Path {
     direct: Option<(Vec3, u32, u32)>,
 }
 
-/// The shadow rays of one round, with the contribution each carries.
-#[derive(Clone, Debug, Default)]
-pub struct Shadows {
-    rays: Vec<(Ray, f32)>,
-    contrib: Vec<Vec3>,
-}
-
 /// A thread's buffers for [`PathTracer`], reused from span to span.
 #[derive(Clone, Debug, Default)]
 pub struct PathScratch {
@@ -345,8 +409,24 @@ pub struct PathScratch {
     next: Vec<u32>,
     queries: Vec<(Ray, f32)>,
     hits: Vec<Option<Hit>>,
-    shadows: Shadows,
+    shadows: ShadowQueue,
     occluded: Vec<bool>,
+    /// The entries of `shadows` that hold a sample, when some do not, and
+    /// their answers.
+    traced: Vec<(Ray, f32)>,
+    traced_hits: Vec<bool>,
+}
+
+/// Whether this CPU can finish light samples in AVX2 lanes.
+fn lanes_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 /// Scenes with more triangles than this may not have a hit's records in

@@ -1,0 +1,579 @@
+//! Area-light samples of diffuse surfaces finished eight at a time, one
+//! per AVX2 lane (SIMD across the light samples of a wavefront round).
+//!
+//! A variant whose materials are one diffuse lobe evaluates every light
+//! sample the same way, so the part of [`super::sample`] and
+//! [`super::direct_samples_v`] after the point on the light is chosen (the
+//! point and its error bound, the direction and distance, the densities,
+//! the incident term, the shadow ray with both ends offset, the BSDF
+//! value, the MIS weight and the contribution) runs in lanes over all the
+//! round's area-light samples. The choice of triangle and point stays
+//! per sample ([`queue`], scalar: a CDF search and, for a close emitter,
+//! the spherical construction), in the order the samples are drawn.
+//!
+//! Every lane does the scalar code's operations in the same order (`f32`
+//! and `f64` lane arithmetic is IEEE like the scalar one; the one-ulp
+//! steps of the offsets are integer arithmetic on the bits), so the
+//! results are the same bit for bit: `render` tests compare the images.
+
+use super::{Lights, SHADOW_EPSILON};
+use crate::geometry::{gamma, Ray};
+use crate::sampling::{sample_cdf, sample_uniform_triangle, SphericalTriangle};
+use crate::shading::{Lobe, SurfacePoint};
+use formats::Light;
+use glam::Vec3;
+use std::arch::x86_64::*;
+use std::f32::consts::FRAC_1_PI;
+
+/// Light samples per pass: one per 32-bit lane of an AVX register.
+const W: usize = 8;
+
+/// Area-light samples whose point on the light is chosen, waiting for
+/// [`finish`]: eight to a chunk, stored lane by lane so that `finish`
+/// loads each quantity of eight samples at once.
+#[derive(Clone, Debug, Default)]
+pub struct Pending {
+    chunks: Vec<Chunk>,
+    len: usize,
+}
+
+/// Eight pending samples, one per lane (lanes past the end hold zeros).
+#[derive(Clone, Copy, Debug, Default)]
+struct Chunk {
+    /// The shadow entry each fills (`rays[slot]`, `contrib[slot]`).
+    slot: [u32; W],
+    /// The surface point, its error bound, its geometric normal on the
+    /// arriving side, and its diffuse lobe.
+    p: [[f32; W]; 3],
+    p_err: [[f32; W]; 3],
+    ng: [[f32; W]; 3],
+    albedo: [[f32; W]; 3],
+    n: [[f32; W]; 3],
+    /// The emitter triangle, its front normal and area, and its light.
+    v: [[[f32; W]; 3]; 3],
+    n_light: [[f32; W]; 3],
+    area: [f64; W],
+    radiance: [[f32; W]; 3],
+    att: [[f32; W]; 3],
+    light_area: [f32; W],
+    /// The chosen point: the triangle's probability, the barycentrics, and
+    /// the solid angle it was drawn in (NaN when drawn by area).
+    p_tri: [f32; W],
+    bary: [[f32; W]; 3],
+    omega: [f64; W],
+    /// All ones where drawn by solid angle, and where the contribution is
+    /// weighted against BSDF sampling.
+    sph: [f32; W],
+    mis: [f32; W],
+}
+
+/// A shading point as its light samples need it.
+pub struct At<'a> {
+    pub sp: &'a SurfacePoint,
+    /// Its one diffuse lobe.
+    pub lobe: &'a Lobe,
+    /// Whether contributions are weighted against BSDF sampling (MIS).
+    pub mis: bool,
+}
+
+const ONES: f32 = f32::from_bits(u32::MAX);
+
+impl Pending {
+    pub fn clear(&mut self) {
+        self.chunks.clear();
+        self.len = 0;
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The first half of an area-light sample of light `li` at `at` with
+    /// numbers `u`, as [`super::sample`] does it: the triangle by the CDF,
+    /// then the point by solid angle or by area; queued for entry `slot`.
+    /// `false` (nothing queued) when the scalar code would give no sample.
+    #[inline]
+    pub fn queue(&mut self, lights: &Lights, li: usize, at: &At, u: [f32; 3], slot: u32) -> bool {
+        let Some(&Light::Area {
+            first,
+            count,
+            radiance,
+            attenuation,
+            area: light_area,
+            ..
+        }) = lights.blob.manifest.lights.get(li)
+        else {
+            return false;
+        };
+        let Some(tris) = (first as usize..)
+            .zip([count as usize])
+            .find_map(|(a, n)| lights.blob.emitter_tris.get(a..a.checked_add(n)?))
+        else {
+            return false;
+        };
+        let Some((k, p_tri)) = sample_cdf(tris.len(), |i| tris[i].cdf, u[0]) else {
+            return false;
+        };
+        let Some(g) = lights.emitters.get(first as usize + k) else {
+            return false;
+        };
+        if p_tri <= 0.0 || g.area <= 0.0 || g.n == Vec3::ZERO {
+            return false;
+        }
+        let sp = at.sp;
+        let sph = SphericalTriangle::for_sampling_from(g.dv, &g.setup, g.cross, sp.p.as_dvec3());
+        let (bary, omega) = match sph {
+            Some(sph) => match sph.sample([u[1], u[2]]) {
+                Some(b) => (b, sph.omega),
+                None => return false,
+            },
+            None => (sample_uniform_triangle([u[1], u[2]]), f64::NAN),
+        };
+        let lane = self.len % W;
+        if lane == 0 {
+            self.chunks.push(Chunk::default());
+        }
+        self.len += 1;
+        let c = self.chunks.last_mut().expect("a chunk was pushed");
+        c.slot[lane] = slot;
+        for a in 0..3 {
+            c.p[a][lane] = sp.p[a];
+            c.p_err[a][lane] = sp.p_err[a];
+            c.ng[a][lane] = sp.ng[a];
+            c.albedo[a][lane] = at.lobe.albedo[a];
+            c.n[a][lane] = at.lobe.n[a];
+            for (vk, gv) in c.v.iter_mut().zip(&g.v) {
+                vk[a][lane] = gv[a];
+            }
+            c.n_light[a][lane] = g.n[a];
+            c.radiance[a][lane] = radiance[a];
+            c.att[a][lane] = attenuation[a];
+            c.bary[a][lane] = bary[a];
+        }
+        c.area[lane] = g.area;
+        c.light_area[lane] = light_area;
+        c.p_tri[lane] = p_tri;
+        c.omega[lane] = omega;
+        c.sph[lane] = if omega.is_nan() { 0.0 } else { ONES };
+        c.mis[lane] = if at.mis { ONES } else { 0.0 };
+        true
+    }
+}
+
+/// Eight `f32` lanes of a vector quantity.
+#[derive(Clone, Copy)]
+struct V3 {
+    x: __m256,
+    y: __m256,
+    z: __m256,
+}
+
+impl V3 {
+    #[inline(always)]
+    unsafe fn load(v: &[[f32; W]; 3]) -> V3 {
+        V3 {
+            x: _mm256_loadu_ps(v[0].as_ptr()),
+            y: _mm256_loadu_ps(v[1].as_ptr()),
+            z: _mm256_loadu_ps(v[2].as_ptr()),
+        }
+    }
+    #[inline(always)]
+    unsafe fn add(self, o: V3) -> V3 {
+        V3 {
+            x: _mm256_add_ps(self.x, o.x),
+            y: _mm256_add_ps(self.y, o.y),
+            z: _mm256_add_ps(self.z, o.z),
+        }
+    }
+    #[inline(always)]
+    unsafe fn sub(self, o: V3) -> V3 {
+        V3 {
+            x: _mm256_sub_ps(self.x, o.x),
+            y: _mm256_sub_ps(self.y, o.y),
+            z: _mm256_sub_ps(self.z, o.z),
+        }
+    }
+    #[inline(always)]
+    unsafe fn mul(self, o: V3) -> V3 {
+        V3 {
+            x: _mm256_mul_ps(self.x, o.x),
+            y: _mm256_mul_ps(self.y, o.y),
+            z: _mm256_mul_ps(self.z, o.z),
+        }
+    }
+    /// Every component times `s` (`s * v` or `v * s`, the same in IEEE).
+    #[inline(always)]
+    unsafe fn scale(self, s: __m256) -> V3 {
+        V3 {
+            x: _mm256_mul_ps(self.x, s),
+            y: _mm256_mul_ps(self.y, s),
+            z: _mm256_mul_ps(self.z, s),
+        }
+    }
+    #[inline(always)]
+    unsafe fn div(self, s: __m256) -> V3 {
+        V3 {
+            x: _mm256_div_ps(self.x, s),
+            y: _mm256_div_ps(self.y, s),
+            z: _mm256_div_ps(self.z, s),
+        }
+    }
+    /// `(x x' + y y') + z z'`, as glam's `dot`.
+    #[inline(always)]
+    unsafe fn dot(self, o: V3) -> __m256 {
+        _mm256_add_ps(
+            _mm256_add_ps(_mm256_mul_ps(self.x, o.x), _mm256_mul_ps(self.y, o.y)),
+            _mm256_mul_ps(self.z, o.z),
+        )
+    }
+    #[inline(always)]
+    unsafe fn neg(self) -> V3 {
+        let m = _mm256_set1_ps(-0.0);
+        V3 {
+            x: _mm256_xor_ps(self.x, m),
+            y: _mm256_xor_ps(self.y, m),
+            z: _mm256_xor_ps(self.z, m),
+        }
+    }
+    #[inline(always)]
+    unsafe fn abs(self) -> V3 {
+        let m = _mm256_set1_ps(-0.0);
+        V3 {
+            x: _mm256_andnot_ps(m, self.x),
+            y: _mm256_andnot_ps(m, self.y),
+            z: _mm256_andnot_ps(m, self.z),
+        }
+    }
+    /// Lanes where every component is finite.
+    #[inline(always)]
+    unsafe fn finite(self) -> __m256 {
+        _mm256_and_ps(
+            _mm256_and_ps(finite(self.x), finite(self.y)),
+            finite(self.z),
+        )
+    }
+    /// `max(v, 0)` per component, as glam's `max(Vec3::ZERO)` (zero for NaN).
+    #[inline(always)]
+    unsafe fn max0(self) -> V3 {
+        let z = _mm256_setzero_ps();
+        V3 {
+            x: _mm256_max_ps(self.x, z),
+            y: _mm256_max_ps(self.y, z),
+            z: _mm256_max_ps(self.z, z),
+        }
+    }
+    /// The lanes, component by component.
+    #[inline(always)]
+    unsafe fn lanes(self) -> [[f32; W]; 3] {
+        let mut a = [[0.0f32; W]; 3];
+        _mm256_storeu_ps(a[0].as_mut_ptr(), self.x);
+        _mm256_storeu_ps(a[1].as_mut_ptr(), self.y);
+        _mm256_storeu_ps(a[2].as_mut_ptr(), self.z);
+        a
+    }
+}
+
+/// Lanes where `v` is finite (not infinite, not NaN).
+#[inline(always)]
+unsafe fn finite(v: __m256) -> __m256 {
+    let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), v);
+    _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(f32::INFINITY))
+}
+
+#[inline(always)]
+unsafe fn gt(a: __m256, b: __m256) -> __m256 {
+    _mm256_cmp_ps::<_CMP_GT_OQ>(a, b)
+}
+
+#[inline(always)]
+unsafe fn le(a: __m256, b: __m256) -> __m256 {
+    _mm256_cmp_ps::<_CMP_LE_OQ>(a, b)
+}
+
+#[inline(always)]
+unsafe fn eq(a: __m256, b: __m256) -> __m256 {
+    _mm256_cmp_ps::<_CMP_EQ_OQ>(a, b)
+}
+
+#[inline(always)]
+unsafe fn and(a: __m256, b: __m256) -> __m256 {
+    _mm256_and_ps(a, b)
+}
+
+#[inline(always)]
+unsafe fn or(a: __m256, b: __m256) -> __m256 {
+    _mm256_or_ps(a, b)
+}
+
+#[inline(always)]
+unsafe fn not(a: __m256) -> __m256 {
+    _mm256_xor_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(-1)))
+}
+
+/// `f(lo, hi)` on the two `f64` halves of eight `f32` lanes, rounded back.
+#[inline(always)]
+unsafe fn low(v: __m256) -> __m256d {
+    _mm256_cvtps_pd(_mm256_castps256_ps128(v))
+}
+
+#[inline(always)]
+unsafe fn high(v: __m256) -> __m256d {
+    _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v))
+}
+
+#[inline(always)]
+unsafe fn narrow(lo: __m256d, hi: __m256d) -> __m256 {
+    _mm256_set_m128(_mm256_cvtpd_ps(hi), _mm256_cvtpd_ps(lo))
+}
+
+/// `v` moved one ulp the way `o` points, per lane: `next_float_up` for
+/// `o > 0`, `next_float_down` for `o < 0`, `v` otherwise (as
+/// `offset_ray_origin`'s loop).
+#[inline(always)]
+unsafe fn nudge(v: __m256, o: __m256) -> __m256 {
+    let zero = _mm256_setzero_ps();
+    let up = gt(o, zero);
+    let down = gt(zero, o);
+    let pos = gt(v, zero);
+    let neg = gt(zero, v);
+    // Away from zero (bits + 1), except from an infinity already there;
+    // toward zero (bits - 1). NaN compares false everywhere and stays.
+    let away = and(or(and(pos, up), and(neg, down)), finite(v));
+    let toward = or(and(neg, up), and(pos, down));
+    let stepped = _mm256_add_epi32(
+        _mm256_sub_epi32(_mm256_castps_si256(v), _mm256_castps_si256(away)),
+        _mm256_castps_si256(toward),
+    );
+    // From either zero: the smallest number of the offset's sign.
+    let from_zero = _mm256_or_si256(
+        _mm256_and_si256(_mm256_castps_si256(down), _mm256_set1_epi32(i32::MIN)),
+        _mm256_set1_epi32(1),
+    );
+    let at_zero = _mm256_castps_si256(and(eq(v, zero), or(up, down)));
+    _mm256_castsi256_ps(_mm256_or_si256(
+        _mm256_and_si256(at_zero, from_zero),
+        _mm256_andnot_si256(at_zero, stepped),
+    ))
+}
+
+/// `offset_ray_origin(p, err, n, w)` in lanes.
+#[inline(always)]
+unsafe fn offset(p: V3, err: V3, n: V3, w: V3) -> V3 {
+    let d = n.abs().dot(err);
+    let o = n.scale(d);
+    let flip = gt(_mm256_setzero_ps(), w.dot(n));
+    let o = V3 {
+        x: _mm256_blendv_ps(o.x, o.neg().x, flip),
+        y: _mm256_blendv_ps(o.y, o.neg().y, flip),
+        z: _mm256_blendv_ps(o.z, o.neg().z, flip),
+    };
+    let po = p.add(o);
+    V3 {
+        x: nudge(po.x, o.x),
+        y: nudge(po.y, o.y),
+        z: nudge(po.z, o.z),
+    }
+}
+
+/// Finishes `pending`: for each sample, the shadow ray and contribution
+/// go to `rays[slot]` and `contrib[slot]` with `live[slot]` set when the
+/// scalar code would have queued them, else `live[slot]` is cleared.
+/// Returns the samples dropped for a non-finite contribution (the scalar
+/// code's `guarded`).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[target_feature(enable = "avx2")]
+pub unsafe fn finish(
+    pending: &Pending,
+    rays: &mut [(Ray, f32)],
+    contrib: &mut [Vec3],
+    live: &mut [bool],
+) -> u64 {
+    let mut guarded = 0;
+    for (k, chunk) in pending.chunks.iter().enumerate() {
+        let lanes = (pending.len - k * W).min(W);
+        guarded += finish_chunk(chunk, lanes, rays, contrib, live);
+    }
+    guarded
+}
+
+#[target_feature(enable = "avx2")]
+unsafe fn finish_chunk(
+    ch: &Chunk,
+    lanes: usize,
+    rays: &mut [(Ray, f32)],
+    contrib: &mut [Vec3],
+    live: &mut [bool],
+) -> u64 {
+    let (p, p_err, ng) = (V3::load(&ch.p), V3::load(&ch.p_err), V3::load(&ch.ng));
+    let (albedo, n) = (V3::load(&ch.albedo), V3::load(&ch.n));
+    let (v0, v1, v2) = (V3::load(&ch.v[0]), V3::load(&ch.v[1]), V3::load(&ch.v[2]));
+    let n_light = V3::load(&ch.n_light);
+    let (bary, p_tri, omega, area) = (&ch.bary, &ch.p_tri, &ch.omega, &ch.area);
+    let (radiance, att, light_area) = (&ch.radiance, &ch.att, &ch.light_area);
+    let zero = _mm256_setzero_ps();
+
+    // hit_point(bary, v0, v1, v2).
+    let (a, c, e) = (
+        v0.scale(load8(&bary[0])),
+        v1.scale(load8(&bary[1])),
+        v2.scale(load8(&bary[2])),
+    );
+    let q = a.add(c).add(e);
+    let q_err = a
+        .abs()
+        .add(c.abs())
+        .add(e.abs())
+        .scale(_mm256_set1_ps(gamma(7)));
+    // toward(p, q).
+    let to = q.sub(p);
+    let d = _mm256_sqrt_ps(to.dot(to));
+    let mut ok = and(gt(d, zero), finite(d));
+    let wi = to.div(d);
+    // Front faces emit only.
+    let cos_light = n_light.dot(wi.neg());
+    ok = and(ok, gt(cos_light, zero));
+    // The solid-angle density, in f64 as the scalar code.
+    let om = (
+        _mm256_loadu_pd(omega.as_ptr()),
+        _mm256_loadu_pd(omega.as_ptr().add(4)),
+    );
+    let ar = (
+        _mm256_loadu_pd(area.as_ptr()),
+        _mm256_loadu_pd(area.as_ptr().add(4)),
+    );
+    let pt = load8(p_tri);
+    let by_solid_angle = (
+        _mm256_cmp_pd::<_CMP_ORD_Q>(om.0, om.0),
+        _mm256_cmp_pd::<_CMP_ORD_Q>(om.1, om.1),
+    );
+    let dd = (low(d), high(d));
+    let cl = (low(cos_light), high(cos_light));
+    let pt2 = (low(pt), high(pt));
+    let pdf = narrow(
+        pdf_half(pt2.0, om.0, ar.0, dd.0, cl.0, by_solid_angle.0),
+        pdf_half(pt2.1, om.1, ar.1, dd.1, cl.1, by_solid_angle.1),
+    );
+    ok = and(ok, and(finite(pdf), gt(pdf, zero)));
+    // attenuated(L (d^2 / pdf), att, d).
+    let dsq = _mm256_mul_ps(d, d);
+    let value = V3::load(radiance).scale(_mm256_div_ps(dsq, pdf));
+    let att = V3::load(att);
+    let a_d = _mm256_add_ps(
+        _mm256_add_ps(att.x, _mm256_mul_ps(att.y, d)),
+        _mm256_mul_ps(_mm256_mul_ps(att.z, d), d),
+    );
+    ok = and(ok, gt(a_d, zero));
+    let incident = value.div(a_d);
+    ok = and(ok, incident.finite());
+    // The sample as `sample` returns it: wi and incident finite.
+    ok = and(ok, wi.finite());
+    // spawn_ray_to(p, p_err, ng, q, q_err, n_light).
+    let from = offset(p, p_err, ng, q.sub(p));
+    let to_pt = offset(q, q_err, n_light, from.sub(q));
+    let dir = to_pt.sub(from);
+    // The MIS density of light sampling: by solid angle or by area.
+    let la = load8(light_area);
+    let mis_sa = narrow(
+        mis_half(ar.0, low(la), om.0),
+        mis_half(ar.1, high(la), om.1),
+    );
+    let mis_area = _mm256_div_ps(dsq, _mm256_mul_ps(cos_light, la));
+    let sph = load8(&ch.sph);
+    let light_pdf = _mm256_blendv_ps(mis_area, mis_sa, sph);
+    let has_light_pdf = and(
+        and(finite(light_pdf), gt(light_pdf, zero)),
+        or(sph, and(gt(cos_light, zero), gt(la, zero))),
+    );
+    // direct_samples_v: the geometric side, the diffuse value, MIS.
+    ok = and(ok, gt(wi.dot(ng), zero));
+    let cos_n = n.dot(wi);
+    let mut f = albedo.scale(_mm256_mul_ps(
+        _mm256_set1_ps(FRAC_1_PI),
+        _mm256_max_ps(cos_n, zero),
+    ));
+    let weighted = and(load8(&ch.mis), has_light_pdf);
+    let f_nonzero = not(and(and(eq(f.x, zero), eq(f.y, zero)), eq(f.z, zero)));
+    let bsdf_pdf = _mm256_mul_ps(_mm256_max_ps(cos_n, zero), _mm256_set1_ps(FRAC_1_PI));
+    let w = power_heuristic(light_pdf, bsdf_pdf);
+    let one_minus_w = _mm256_sub_ps(_mm256_set1_ps(1.0), w);
+    let reduced = f.sub(f.scale(one_minus_w));
+    let apply = and(weighted, f_nonzero);
+    f = V3 {
+        x: _mm256_blendv_ps(f.x, reduced.x, apply),
+        y: _mm256_blendv_ps(f.y, reduced.y, apply),
+        z: _mm256_blendv_ps(f.z, reduced.z, apply),
+    };
+    let all_le0 = and(and(le(f.x, zero), le(f.y, zero)), le(f.z, zero));
+    let inc_zero = and(
+        and(eq(incident.x, zero), eq(incident.y, zero)),
+        eq(incident.z, zero),
+    );
+    ok = and(ok, not(or(all_le0, inc_zero)));
+    let cvec = f.max0().mul(incident);
+    let c_finite = cvec.finite();
+    let guard = _mm256_movemask_ps(and(ok, not(c_finite))) as u32;
+    let ok = _mm256_movemask_ps(and(ok, c_finite)) as u32;
+
+    let t_max = 1.0 - SHADOW_EPSILON;
+    let (from, dir, cvec) = (from.lanes(), dir.lanes(), cvec.lanes());
+    for (i, &slot) in ch.slot.iter().enumerate().take(lanes) {
+        let slot = slot as usize;
+        if ok >> i & 1 != 0 {
+            let at = |v: &[[f32; W]; 3]| Vec3::new(v[0][i], v[1][i], v[2][i]);
+            rays[slot] = (Ray::new(at(&from), at(&dir)), t_max);
+            contrib[slot] = at(&cvec);
+            live[slot] = true;
+        } else {
+            live[slot] = false;
+        }
+    }
+    (guard & ((1u32 << lanes) - 1)).count_ones() as u64
+}
+
+#[inline(always)]
+unsafe fn load8(a: &[f32; W]) -> __m256 {
+    _mm256_loadu_ps(a.as_ptr())
+}
+
+/// The density of light sampling (scalar `pdf`) in `f64` lanes: `p_tri /
+/// omega` where drawn by solid angle (`sph`), `p_tri / area d^2 / cos`
+/// where drawn by area.
+#[inline(always)]
+unsafe fn pdf_half(
+    pt: __m256d,
+    om: __m256d,
+    ar: __m256d,
+    d: __m256d,
+    cl: __m256d,
+    sph: __m256d,
+) -> __m256d {
+    let by_sa = _mm256_div_pd(pt, om);
+    let by_area = _mm256_div_pd(
+        _mm256_mul_pd(_mm256_div_pd(pt, ar), _mm256_mul_pd(d, d)),
+        cl,
+    );
+    _mm256_blendv_pd(by_area, by_sa, sph)
+}
+
+/// `area / light_area / omega` in `f64` lanes (`emitter_pdf_spherical`).
+#[inline(always)]
+unsafe fn mis_half(ar: __m256d, la: __m256d, om: __m256d) -> __m256d {
+    _mm256_div_pd(_mm256_div_pd(ar, la), om)
+}
+
+/// [`crate::sampling::power_heuristic`] in lanes.
+#[inline(always)]
+unsafe fn power_heuristic(f: __m256, g: __m256) -> __m256 {
+    let (f2, g2) = (_mm256_mul_ps(f, f), _mm256_mul_ps(g, g));
+    let zero = _mm256_setzero_ps();
+    let sum = _mm256_add_ps(f2, g2);
+    let ratio = _mm256_div_ps(f2, sum);
+    let w = _mm256_blendv_ps(zero, ratio, gt(sum, zero));
+    let inf = eq(
+        _mm256_andnot_ps(_mm256_set1_ps(-0.0), f2),
+        _mm256_set1_ps(f32::INFINITY),
+    );
+    _mm256_blendv_ps(w, _mm256_set1_ps(1.0), inf)
+}
