@@ -592,12 +592,13 @@ fn interleaved_and_one_at_a_time_tracing_give_the_same_image() {
     }
 }
 
-/// Light samples finished in SIMD lanes (diffuse variants) give the same
-/// image and counts, bit for bit, as the scalar code: on every bundled
-/// scene with light sources of every kind, attenuation, several area
-/// lights and every renderer, at 1 and 2 threads.
+/// Light samples and continuation rays finished in SIMD lanes (diffuse
+/// variants) give the same image and counts, bit for bit, as the scalar
+/// code: on every bundled diffuse scene (light sources of every kind,
+/// attenuation, every renderer) and on two area lights and a point light,
+/// at 1 and 2 threads.
 #[test]
-fn light_samples_in_lanes_equal_the_scalar_ones() {
+fn diffuse_shading_in_lanes_equals_the_scalar_code() {
     let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let mut diffuse = 0;
     let mut names: Vec<_> = std::fs::read_dir(&scenes)
@@ -645,7 +646,7 @@ fn light_samples_in_lanes_equal_the_scalar_ones() {
                         seed: 3,
                         threads: Some(threads),
                         spp: Some(4),
-                        scalar_light_samples: scalar,
+                        scalar_diffuse: scalar,
                         ..Default::default()
                     },
                 )

@@ -18,6 +18,8 @@
 //! - [`render`]: the renderers (one module each), tiled over rayon.
 //! - [`variant`]: the feature sets render code is specialised to, and the
 //!   choice of one for a scene.
+//! - `simd8` (x86_64): eight-lane AVX2 arithmetic for the code that works
+//!   across samples (diffuse light samples and continuations).
 //! - [`film`]: the image and its encoders (PNG, EXR, PFM), written atomically.
 //! - [`info`]: the summary `kernel info` prints.
 //! - [`trace`]: `kernel trace`, timing a file of rays against the intersector.
@@ -43,6 +45,8 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod shading;
+#[cfg(target_arch = "x86_64")]
+mod simd8;
 pub mod trace;
 pub mod variant;
 

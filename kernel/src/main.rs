@@ -87,11 +87,11 @@ struct Cli {
     /// waits overlap (for timing; the image is the same bit for bit).
     #[arg(long)]
     one_at_a_time: bool,
-    /// Diffuse scenes: finish area-light samples one at a time instead of
-    /// eight at once in AVX2 lanes (for timing; the image is the same bit
-    /// for bit).
+    /// Diffuse scenes: finish area-light samples and continuation rays one
+    /// at a time instead of eight at once in AVX2 lanes (for timing; the
+    /// image is the same bit for bit).
     #[arg(long)]
-    scalar_light_samples: bool,
+    scalar_diffuse: bool,
 }
 
 fn variant_name(s: &str) -> Result<kernel::variant::VariantId, String> {
@@ -347,7 +347,7 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
         progress: !cli.quiet && std::io::stderr().is_terminal(),
         variant: cli.variant,
         one_at_a_time: cli.one_at_a_time,
-        scalar_light_samples: cli.scalar_light_samples,
+        scalar_diffuse: cli.scalar_diffuse,
     };
     let out = match kernel::render::render(&blob, &opts) {
         Ok(o) => o,

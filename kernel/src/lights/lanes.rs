@@ -20,13 +20,11 @@ use super::{Lights, SHADOW_EPSILON};
 use crate::geometry::{gamma, Ray};
 use crate::sampling::{sample_cdf, sample_uniform_triangle, SphericalTriangle};
 use crate::shading::{Lobe, SurfacePoint};
+use crate::simd8::*;
 use formats::Light;
 use glam::Vec3;
 use std::arch::x86_64::*;
 use std::f32::consts::FRAC_1_PI;
-
-/// Light samples per pass: one per 32-bit lane of an AVX register.
-const W: usize = 8;
 
 /// Area-light samples whose point on the light is chosen, waiting for
 /// [`finish`]: eight to a chunk, stored lane by lane so that `finish`
@@ -76,11 +74,10 @@ pub struct At<'a> {
     pub mis: bool,
 }
 
-const ONES: f32 = f32::from_bits(u32::MAX);
-
 impl Pending {
+    /// Empties the queue, keeping its chunks for reuse (lanes past `len`
+    /// are never read).
     pub fn clear(&mut self) {
-        self.chunks.clear();
         self.len = 0;
     }
 
@@ -129,12 +126,12 @@ impl Pending {
             },
             None => (sample_uniform_triangle([u[1], u[2]]), f64::NAN),
         };
-        let lane = self.len % W;
-        if lane == 0 {
+        let (chunk, lane) = (self.len / W, self.len % W);
+        if chunk == self.chunks.len() {
             self.chunks.push(Chunk::default());
         }
         self.len += 1;
-        let c = self.chunks.last_mut().expect("a chunk was pushed");
+        let c = &mut self.chunks[chunk];
         c.slot[lane] = slot;
         for a in 0..3 {
             c.p[a][lane] = sp.p[a];
@@ -160,221 +157,6 @@ impl Pending {
     }
 }
 
-/// Eight `f32` lanes of a vector quantity.
-#[derive(Clone, Copy)]
-struct V3 {
-    x: __m256,
-    y: __m256,
-    z: __m256,
-}
-
-impl V3 {
-    #[inline(always)]
-    unsafe fn load(v: &[[f32; W]; 3]) -> V3 {
-        V3 {
-            x: _mm256_loadu_ps(v[0].as_ptr()),
-            y: _mm256_loadu_ps(v[1].as_ptr()),
-            z: _mm256_loadu_ps(v[2].as_ptr()),
-        }
-    }
-    #[inline(always)]
-    unsafe fn add(self, o: V3) -> V3 {
-        V3 {
-            x: _mm256_add_ps(self.x, o.x),
-            y: _mm256_add_ps(self.y, o.y),
-            z: _mm256_add_ps(self.z, o.z),
-        }
-    }
-    #[inline(always)]
-    unsafe fn sub(self, o: V3) -> V3 {
-        V3 {
-            x: _mm256_sub_ps(self.x, o.x),
-            y: _mm256_sub_ps(self.y, o.y),
-            z: _mm256_sub_ps(self.z, o.z),
-        }
-    }
-    #[inline(always)]
-    unsafe fn mul(self, o: V3) -> V3 {
-        V3 {
-            x: _mm256_mul_ps(self.x, o.x),
-            y: _mm256_mul_ps(self.y, o.y),
-            z: _mm256_mul_ps(self.z, o.z),
-        }
-    }
-    /// Every component times `s` (`s * v` or `v * s`, the same in IEEE).
-    #[inline(always)]
-    unsafe fn scale(self, s: __m256) -> V3 {
-        V3 {
-            x: _mm256_mul_ps(self.x, s),
-            y: _mm256_mul_ps(self.y, s),
-            z: _mm256_mul_ps(self.z, s),
-        }
-    }
-    #[inline(always)]
-    unsafe fn div(self, s: __m256) -> V3 {
-        V3 {
-            x: _mm256_div_ps(self.x, s),
-            y: _mm256_div_ps(self.y, s),
-            z: _mm256_div_ps(self.z, s),
-        }
-    }
-    /// `(x x' + y y') + z z'`, as glam's `dot`.
-    #[inline(always)]
-    unsafe fn dot(self, o: V3) -> __m256 {
-        _mm256_add_ps(
-            _mm256_add_ps(_mm256_mul_ps(self.x, o.x), _mm256_mul_ps(self.y, o.y)),
-            _mm256_mul_ps(self.z, o.z),
-        )
-    }
-    #[inline(always)]
-    unsafe fn neg(self) -> V3 {
-        let m = _mm256_set1_ps(-0.0);
-        V3 {
-            x: _mm256_xor_ps(self.x, m),
-            y: _mm256_xor_ps(self.y, m),
-            z: _mm256_xor_ps(self.z, m),
-        }
-    }
-    #[inline(always)]
-    unsafe fn abs(self) -> V3 {
-        let m = _mm256_set1_ps(-0.0);
-        V3 {
-            x: _mm256_andnot_ps(m, self.x),
-            y: _mm256_andnot_ps(m, self.y),
-            z: _mm256_andnot_ps(m, self.z),
-        }
-    }
-    /// Lanes where every component is finite.
-    #[inline(always)]
-    unsafe fn finite(self) -> __m256 {
-        _mm256_and_ps(
-            _mm256_and_ps(finite(self.x), finite(self.y)),
-            finite(self.z),
-        )
-    }
-    /// `max(v, 0)` per component, as glam's `max(Vec3::ZERO)` (zero for NaN).
-    #[inline(always)]
-    unsafe fn max0(self) -> V3 {
-        let z = _mm256_setzero_ps();
-        V3 {
-            x: _mm256_max_ps(self.x, z),
-            y: _mm256_max_ps(self.y, z),
-            z: _mm256_max_ps(self.z, z),
-        }
-    }
-    /// The lanes, component by component.
-    #[inline(always)]
-    unsafe fn lanes(self) -> [[f32; W]; 3] {
-        let mut a = [[0.0f32; W]; 3];
-        _mm256_storeu_ps(a[0].as_mut_ptr(), self.x);
-        _mm256_storeu_ps(a[1].as_mut_ptr(), self.y);
-        _mm256_storeu_ps(a[2].as_mut_ptr(), self.z);
-        a
-    }
-}
-
-/// Lanes where `v` is finite (not infinite, not NaN).
-#[inline(always)]
-unsafe fn finite(v: __m256) -> __m256 {
-    let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), v);
-    _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(f32::INFINITY))
-}
-
-#[inline(always)]
-unsafe fn gt(a: __m256, b: __m256) -> __m256 {
-    _mm256_cmp_ps::<_CMP_GT_OQ>(a, b)
-}
-
-#[inline(always)]
-unsafe fn le(a: __m256, b: __m256) -> __m256 {
-    _mm256_cmp_ps::<_CMP_LE_OQ>(a, b)
-}
-
-#[inline(always)]
-unsafe fn eq(a: __m256, b: __m256) -> __m256 {
-    _mm256_cmp_ps::<_CMP_EQ_OQ>(a, b)
-}
-
-#[inline(always)]
-unsafe fn and(a: __m256, b: __m256) -> __m256 {
-    _mm256_and_ps(a, b)
-}
-
-#[inline(always)]
-unsafe fn or(a: __m256, b: __m256) -> __m256 {
-    _mm256_or_ps(a, b)
-}
-
-#[inline(always)]
-unsafe fn not(a: __m256) -> __m256 {
-    _mm256_xor_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(-1)))
-}
-
-/// `f(lo, hi)` on the two `f64` halves of eight `f32` lanes, rounded back.
-#[inline(always)]
-unsafe fn low(v: __m256) -> __m256d {
-    _mm256_cvtps_pd(_mm256_castps256_ps128(v))
-}
-
-#[inline(always)]
-unsafe fn high(v: __m256) -> __m256d {
-    _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v))
-}
-
-#[inline(always)]
-unsafe fn narrow(lo: __m256d, hi: __m256d) -> __m256 {
-    _mm256_set_m128(_mm256_cvtpd_ps(hi), _mm256_cvtpd_ps(lo))
-}
-
-/// `v` moved one ulp the way `o` points, per lane: `next_float_up` for
-/// `o > 0`, `next_float_down` for `o < 0`, `v` otherwise (as
-/// `offset_ray_origin`'s loop).
-#[inline(always)]
-unsafe fn nudge(v: __m256, o: __m256) -> __m256 {
-    let zero = _mm256_setzero_ps();
-    let up = gt(o, zero);
-    let down = gt(zero, o);
-    let pos = gt(v, zero);
-    let neg = gt(zero, v);
-    // Away from zero (bits + 1), except from an infinity already there;
-    // toward zero (bits - 1). NaN compares false everywhere and stays.
-    let away = and(or(and(pos, up), and(neg, down)), finite(v));
-    let toward = or(and(neg, up), and(pos, down));
-    let stepped = _mm256_add_epi32(
-        _mm256_sub_epi32(_mm256_castps_si256(v), _mm256_castps_si256(away)),
-        _mm256_castps_si256(toward),
-    );
-    // From either zero: the smallest number of the offset's sign.
-    let from_zero = _mm256_or_si256(
-        _mm256_and_si256(_mm256_castps_si256(down), _mm256_set1_epi32(i32::MIN)),
-        _mm256_set1_epi32(1),
-    );
-    let at_zero = _mm256_castps_si256(and(eq(v, zero), or(up, down)));
-    _mm256_castsi256_ps(_mm256_or_si256(
-        _mm256_and_si256(at_zero, from_zero),
-        _mm256_andnot_si256(at_zero, stepped),
-    ))
-}
-
-/// `offset_ray_origin(p, err, n, w)` in lanes.
-#[inline(always)]
-unsafe fn offset(p: V3, err: V3, n: V3, w: V3) -> V3 {
-    let d = n.abs().dot(err);
-    let o = n.scale(d);
-    let flip = gt(_mm256_setzero_ps(), w.dot(n));
-    let o = V3 {
-        x: _mm256_blendv_ps(o.x, o.neg().x, flip),
-        y: _mm256_blendv_ps(o.y, o.neg().y, flip),
-        z: _mm256_blendv_ps(o.z, o.neg().z, flip),
-    };
-    let po = p.add(o);
-    V3 {
-        x: nudge(po.x, o.x),
-        y: nudge(po.y, o.y),
-        z: nudge(po.z, o.z),
-    }
-}
-
 /// Finishes `pending`: for each sample, the shadow ray and contribution
 /// go to `rays[slot]` and `contrib[slot]` with `live[slot]` set when the
 /// scalar code would have queued them, else `live[slot]` is cleared.
@@ -391,7 +173,12 @@ pub unsafe fn finish(
     live: &mut [bool],
 ) -> u64 {
     let mut guarded = 0;
-    for (k, chunk) in pending.chunks.iter().enumerate() {
+    for (k, chunk) in pending
+        .chunks
+        .iter()
+        .enumerate()
+        .take(pending.len.div_ceil(W))
+    {
         let lanes = (pending.len - k * W).min(W);
         guarded += finish_chunk(chunk, lanes, rays, contrib, live);
     }
@@ -530,11 +317,6 @@ unsafe fn finish_chunk(
         }
     }
     (guard & ((1u32 << lanes) - 1)).count_ones() as u64
-}
-
-#[inline(always)]
-unsafe fn load8(a: &[f32; W]) -> __m256 {
-    _mm256_loadu_ps(a.as_ptr())
 }
 
 /// The density of light sampling (scalar `pdf`) in `f64` lanes: `p_tri /

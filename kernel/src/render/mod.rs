@@ -10,6 +10,8 @@
 //! The three renderers are one path integrator, [`path`], configured per
 //! renderer (`raycasting`: one hit through each pixel centre).
 
+#[cfg(target_arch = "x86_64")]
+mod continuation;
 pub mod path;
 
 use crate::film::Image;
@@ -38,9 +40,10 @@ pub struct RenderOptions {
     /// Path tracing traces each ray to the end before the next, instead of
     /// a wavefront's rays together (same image; for timing).
     pub one_at_a_time: bool,
-    /// Area-light samples of diffuse variants are finished one at a time
-    /// instead of in AVX2 lanes (same image; for tests and timing).
-    pub scalar_light_samples: bool,
+    /// Diffuse variants finish their area-light samples and continuation
+    /// rays one at a time instead of eight at once in AVX2 lanes (same
+    /// image; for tests and timing).
+    pub scalar_diffuse: bool,
 }
 
 /// Counts of one render.
@@ -152,7 +155,7 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
             opts,
             path::PathTracer::<V>::new(&scene, opts.seed, path_config)
                 .one_at_a_time(opts.one_at_a_time)
-                .scalar_light_samples(opts.scalar_light_samples),
+                .scalar_diffuse(opts.scalar_diffuse),
         ));
         (image, stats, start.elapsed(), rayon::current_num_threads())
     };

@@ -46,6 +46,8 @@ use super::{PixelRenderer, RenderStats};
 use crate::geometry::bvh4::prefetch_record;
 use crate::geometry::{spawn_ray, Hit, Intersector, OneAtATime, Ray};
 use crate::lights::{direct_samples_v, emitted, emitted_along, DirectStats, ShadowQueue};
+#[cfg(target_arch = "x86_64")]
+use crate::sampling::sample_cosine_hemisphere;
 use crate::sampling::{mix64, power_heuristic, r2, Rng};
 use crate::scene::Scene;
 use crate::shading::{Bsdf, LobeSet, SurfacePoint};
@@ -125,8 +127,9 @@ pub struct PathTracer<'s, 'a, V: Variant> {
     /// rather than the renderer's own depth.
     capped: bool,
     one_at_a_time: bool,
-    /// Area-light samples finished in AVX2 lanes ([`crate::lights::lanes`]):
-    /// variants with one diffuse lobe, on CPUs with AVX2.
+    /// Area-light samples and continuation rays finished in AVX2 lanes
+    /// ([`crate::lights::lanes`], `continuation`): variants with one
+    /// diffuse lobe, on CPUs with AVX2.
     lanes: bool,
 }
 
@@ -144,9 +147,10 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         }
     }
 
-    /// Finishes area-light samples one at a time even where lanes could
-    /// (same image; for tests and timing).
-    pub fn scalar_light_samples(self, yes: bool) -> Self {
+    /// Shades diffuse paths one at a time even where lanes could (their
+    /// area-light samples and continuation rays; same image, for tests and
+    /// timing).
+    pub fn scalar_diffuse(self, yes: bool) -> Self {
         PathTracer {
             lanes: self.lanes && !yes,
             ..self
@@ -173,6 +177,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         bsdf: &mut Bsdf,
         stats: &mut RenderStats,
         shadows: &mut ShadowQueue,
+        #[cfg(target_arch = "x86_64")] conts: &mut super::continuation::Continuations,
     ) -> bool {
         let s = self.scene;
         let cfg = &self.config;
@@ -225,10 +230,45 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         }
         let u_lobe = p.rng.uniform();
         let u = p.rng.uniform2();
+        #[cfg(target_arch = "x86_64")]
+        if self.lanes {
+            // One diffuse lobe: `sample_v` draws its cosine-weighted
+            // direction; the rest of it is done in lanes, then `advance`.
+            let Some(l) = bsdf
+                .lobes
+                .first()
+                .filter(|_| cfg.continuation == LobeSet::All)
+            else {
+                return false;
+            };
+            conts.push(&sp, l.n, sample_cosine_hemisphere(u));
+            p.pending = Some((l.albedo, sp.p));
+            return false;
+        }
         let Some(bs) = bsdf.sample_v::<V>(cfg.continuation, sp.wo, sp.ng, u_lobe, u) else {
             return false;
         };
-        p.beta *= bs.weight;
+        self.advance(p, bs.weight, bs.pdf, sp.p, stats, || {
+            spawn_ray(sp.p, sp.p_err, sp.ng, bs.wi)
+        })
+    }
+
+    /// Continues path `p` from the surface point at `at` with a sampled
+    /// direction of weight `weight` and density `pdf` (the ray `ray()`):
+    /// Russian roulette, the safety cap, the new ray. `false` when the
+    /// path ends here.
+    #[inline(always)]
+    fn advance(
+        &self,
+        p: &mut Path,
+        weight: Vec3,
+        pdf: f32,
+        at: Vec3,
+        stats: &mut RenderStats,
+        ray: impl FnOnce() -> Ray,
+    ) -> bool {
+        let cfg = &self.config;
+        p.beta *= weight;
         if !p.beta.is_finite() {
             stats.guarded += 1;
             return false;
@@ -244,9 +284,9 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             stats.depth_capped += 1;
             return false;
         }
-        p.ray = spawn_ray(sp.p, sp.p_err, sp.ng, bs.wi);
-        p.prev_pdf = Some(bs.pdf);
-        p.prev_p = sp.p;
+        p.ray = ray();
+        p.prev_pdf = Some(pdf);
+        p.prev_p = at;
         stats.bounce_rays += 1;
         p.depth += 1;
         true
@@ -277,6 +317,10 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             occluded,
             traced,
             traced_hits,
+            #[cfg(target_arch = "x86_64")]
+            conts,
+            #[cfg(target_arch = "x86_64")]
+            cont_rays,
         } = scratch;
         live.clear();
         live.extend(0..paths.len() as u32);
@@ -298,9 +342,38 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             }
             shadows.clear();
             next.clear();
+            #[cfg(target_arch = "x86_64")]
+            conts.clear();
             for (&i, &hit) in live.iter().zip(hits.iter()) {
-                if self.shade(&mut paths[i as usize], hit, bsdf, stats, shadows) {
+                let p = &mut paths[i as usize];
+                #[cfg(target_arch = "x86_64")]
+                let go = self.shade(p, hit, bsdf, stats, shadows, conts);
+                #[cfg(not(target_arch = "x86_64"))]
+                let go = self.shade(p, hit, bsdf, stats, shadows);
+                if go {
                     next.push(i);
+                }
+            }
+            // The continuations queued for lanes, in the order queued.
+            #[cfg(target_arch = "x86_64")]
+            if !conts.is_empty() {
+                // Safety: continuations are queued only where `lanes` is
+                // set, which needs AVX2.
+                unsafe { super::continuation::finish(conts, cont_rays) };
+                let mut k = 0;
+                for &i in live.iter() {
+                    let p = &mut paths[i as usize];
+                    let Some((albedo, at)) = p.pending.take() else {
+                        continue;
+                    };
+                    let cont = cont_rays[k];
+                    k += 1;
+                    let Some((ray, pdf)) = cont else {
+                        continue;
+                    };
+                    if self.advance(p, albedo, pdf, at, stats, || ray) {
+                        next.push(i);
+                    }
                 }
             }
             #[cfg(target_arch = "x86_64")]
@@ -395,8 +468,11 @@ pub struct Path {
     prev_p: Vec3,
     depth: u32,
     /// The direct light of the last shaded hit, waiting for its shadow
-    /// rays: the throughput there and the range of [`Shadows`] entries.
+    /// rays: the throughput there and the range of [`ShadowQueue`] entries.
     direct: Option<(Vec3, u32, u32)>,
+    /// A continuation queued for lanes: the lobe's weight and the surface
+    /// point it leaves from.
+    pending: Option<(Vec3, Vec3)>,
 }
 
 /// A thread's buffers for [`PathTracer`], reused from span to span.
@@ -415,6 +491,11 @@ pub struct PathScratch {
     /// their answers.
     traced: Vec<(Ray, f32)>,
     traced_hits: Vec<bool>,
+    /// Diffuse continuations queued for lanes, and their rays.
+    #[cfg(target_arch = "x86_64")]
+    conts: super::continuation::Continuations,
+    #[cfg(target_arch = "x86_64")]
+    cont_rays: Vec<Option<(Ray, f32)>>,
 }
 
 /// Whether this CPU can finish light samples in AVX2 lanes.
@@ -488,6 +569,7 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
                     prev_p: ray.o,
                     depth: 0,
                     direct: None,
+                    pending: None,
                 });
                 owners.push((x - xs.start) as usize);
             }
