@@ -245,6 +245,7 @@ impl Bvh4Node {
     }
 
     /// The box of slot `i` as `(min, max)`.
+    #[inline]
     pub fn slot_box(&self, i: usize) -> ([f32; 3], [f32; 3]) {
         (
             [self.min_x[i], self.min_y[i], self.min_z[i]],
@@ -300,6 +301,7 @@ impl Bvh4QNode {
     }
 
     /// The decoded box of slot `i` as `(min, max)`.
+    #[inline]
     pub fn slot_box(&self, i: usize) -> ([f32; 3], [f32; 3]) {
         let d = |a: usize, k: usize| self.origin[a] + self.q[k + i] as f32 * self.scale(a);
         (
@@ -500,6 +502,7 @@ impl Bvh8QNode {
     }
 
     /// The decoded box of slot `i` as `(min, max)`.
+    #[inline]
     pub fn slot_box(&self, i: usize) -> ([f32; 3], [f32; 3]) {
         let d = |a: usize, k: usize| self.origin[a] + self.q[k + i] as f32 * self.scale(a);
         (

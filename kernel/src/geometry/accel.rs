@@ -49,6 +49,18 @@ pub trait Intersector: Sync {
             *o = self.any_hit(ray, *t_max);
         }
     }
+    /// [`Intersector::closest_hits`] for rays that mostly start near one
+    /// another and point the same way (camera rays of neighbouring
+    /// pixels), which an intersector may trace together (as Embree's
+    /// coherent flag); the same answers.
+    fn closest_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
+        self.closest_hits(rays, out)
+    }
+    /// [`Intersector::any_hits`] for coherent rays, as
+    /// [`Intersector::closest_hits_coherent`].
+    fn any_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
+        self.any_hits(rays, out)
+    }
 }
 
 /// `I` with batch queries that trace each ray to the end before the next
@@ -397,6 +409,26 @@ impl Intersector for Accel<'_> {
             Accel::Bvh4(i) => i.any_hits(rays, out),
             Accel::Bvh4Q(i) => i.any_hits(rays, out),
             Accel::Bvh8Q(i) => i.any_hits(rays, out),
+        }
+    }
+
+    fn closest_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
+        match self {
+            Accel::Linear(i) => i.closest_hits_coherent(rays, out),
+            Accel::Bvh(i) => i.closest_hits_coherent(rays, out),
+            Accel::Bvh4(i) => i.closest_hits_coherent(rays, out),
+            Accel::Bvh4Q(i) => i.closest_hits_coherent(rays, out),
+            Accel::Bvh8Q(i) => i.closest_hits_coherent(rays, out),
+        }
+    }
+
+    fn any_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
+        match self {
+            Accel::Linear(i) => i.any_hits_coherent(rays, out),
+            Accel::Bvh(i) => i.any_hits_coherent(rays, out),
+            Accel::Bvh4(i) => i.any_hits_coherent(rays, out),
+            Accel::Bvh4Q(i) => i.any_hits_coherent(rays, out),
+            Accel::Bvh8Q(i) => i.any_hits_coherent(rays, out),
         }
     }
 }

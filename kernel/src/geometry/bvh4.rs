@@ -20,7 +20,11 @@
 //! eight in turn on scenes of more than 16K triangles, so that while one
 //! ray waits for the record its last step prefetched the others work
 //! (traversal of a large scene waits on memory at every level). The
-//! answers are those of single queries.
+//! answers are those of single queries. The coherent batch queries
+//! ([`Intersector::closest_hits_coherent`], for camera rays and their
+//! shadow rays) trace packets of eight rays in AVX2 lanes (`packet`),
+//! with the same answers; on incoherent rays packets are slower, since a
+//! packet visits the union of its rays' walks.
 //!
 //! The child test has three implementations giving bit-identical results
 //! (same operations in the same order, `max`/`min` with the same NaN rule):
@@ -43,6 +47,9 @@ use super::{gamma, Ray};
 use formats::{Bvh4Node, Bvh4QNode, Bvh8QNode, Triangle};
 use glam::Vec3;
 use std::mem::MaybeUninit;
+
+#[cfg(target_arch = "x86_64")]
+mod packet;
 
 /// Far slab distances are scaled by this so that rounding never culls a box
 /// the ray touches (pbrt-v4).
@@ -118,6 +125,8 @@ pub trait WideNode: Copy + Sync + std::fmt::Debug {
     fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 8]);
     /// Bit `s` set for every slot that holds a child.
     fn used(&self) -> u32;
+    /// Slot `s`'s box (min, max), decoded as the child tests decode it.
+    fn slot_box(&self, s: usize) -> ([f32; 3], [f32; 3]);
     fn child(&self, s: usize) -> u32;
     fn count(&self, s: usize) -> u32;
 }
@@ -127,6 +136,10 @@ impl WideNode for Bvh4Node {
     #[inline(always)]
     fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
         widen(B::test(self, ray, limit))
+    }
+    #[inline(always)]
+    fn slot_box(&self, s: usize) -> ([f32; 3], [f32; 3]) {
+        Bvh4Node::slot_box(self, s)
     }
     #[inline(always)]
     fn used(&self) -> u32 {
@@ -149,6 +162,10 @@ impl WideNode for Bvh4QNode {
         widen(B::test_q(self, ray, limit))
     }
     #[inline(always)]
+    fn slot_box(&self, s: usize) -> ([f32; 3], [f32; 3]) {
+        Bvh4QNode::slot_box(self, s)
+    }
+    #[inline(always)]
     fn used(&self) -> u32 {
         self.used as u32
     }
@@ -167,6 +184,10 @@ impl WideNode for Bvh8QNode {
     #[inline(always)]
     fn test<B: ChildBoxes>(&self, ray: &SlabRay4, limit: f32) -> (u32, [f32; 8]) {
         B::test_q8(self, ray, limit)
+    }
+    #[inline(always)]
+    fn slot_box(&self, s: usize) -> ([f32; 3], [f32; 3]) {
+        Bvh8QNode::slot_box(self, s)
     }
     #[inline(always)]
     fn used(&self) -> u32 {
@@ -292,6 +313,24 @@ impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
             Simd::Scalar => {}
         }
         closest_batch::<Scalar, N>(self, rays, out)
+    }
+
+    fn closest_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.simd == Simd::Avx2 {
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            return unsafe { x86::closest_packets(self, rays, out) };
+        }
+        self.closest_hits(rays, out)
+    }
+
+    fn any_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.simd == Simd::Avx2 {
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            return unsafe { x86::any_packets(self, rays, out) };
+        }
+        self.any_hits(rays, out)
     }
 
     fn any_hits(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
@@ -614,6 +653,31 @@ mod x86 {
         (rays: &[(Ray, f32)], out: &mut [Option<Hit>]) -> ());
     entry!(any_batch_sse41, "sse4.1", Sse, any_batch, (rays: &[(Ray, f32)], out: &mut [bool]) -> ());
     entry!(any_batch_avx2, "avx2", Avx2, any_batch, (rays: &[(Ray, f32)], out: &mut [bool]) -> ());
+
+    /// The coherent batch queries: packets of eight rays (`packet`), a
+    /// ray alone after a stack overflow.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn closest_packets<N: WideNode>(
+        b: &Wide4Intersector<N>,
+        rays: &[(Ray, f32)],
+        out: &mut [Option<Hit>],
+    ) {
+        packet::closest_hits(b, rays, out, |r, t| closest::<Avx2, N>(b, r, t))
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn any_packets<N: WideNode>(
+        b: &Wide4Intersector<N>,
+        rays: &[(Ray, f32)],
+        out: &mut [bool],
+    ) {
+        packet::any_hits(b, rays, out, |r, t| any::<Avx2, N>(b, r, t))
+    }
 }
 
 /// Asks the cache for the `lines` 64-byte lines from `p` on (a hint: no
@@ -1197,15 +1261,40 @@ mod tests {
             batch.insert(batch.len() / 2, (Ray::new(Vec3::ONE, Vec3::ZERO), 1.0));
             batch.insert(1, (Ray::new(Vec3::ZERO, Vec3::splat(f32::NAN)), 1.0));
             let unbounded: Vec<_> = batch.iter().map(|&(r, _)| (r, f32::INFINITY)).collect();
-            for rays in [&batch[..], &unbounded[..], &batch[..3], &batch[..0]] {
+            // So do the coherent queries (packets of eight rays with AVX2),
+            // whether the rays are coherent or not: on these and on bundles
+            // of nearly parallel rays from nearly one point.
+            let mut bundles = Vec::new();
+            for (k, &(r, t)) in rays.iter().enumerate().take(40) {
+                for j in 0..9 {
+                    let e = 1e-3 * (j as f32 - 4.0) * (1.0 + k as f32 % 3.0);
+                    let o = r.o + Vec3::new(e, -e, 0.5 * e);
+                    bundles.push((Ray::new(o, r.d + Vec3::new(-e, e * 0.3, e)), t));
+                }
+            }
+            for rays in [
+                &batch[..],
+                &unbounded[..],
+                &batch[..3],
+                &batch[..0],
+                &bundles[..],
+            ] {
                 let mut closest = vec![None; rays.len()];
                 let mut any = vec![false; rays.len()];
+                let mut closest_c = vec![None; rays.len()];
+                let mut any_c = vec![false; rays.len()];
                 bvh.closest_hits(rays, &mut closest);
                 bvh.any_hits(rays, &mut any);
+                bvh.closest_hits_coherent(rays, &mut closest_c);
+                bvh.any_hits_coherent(rays, &mut any_c);
                 for (i, (ray, t_max)) in rays.iter().enumerate() {
                     let what = format!("{} batch ray {i} {ray:?} t_max {t_max}", simd.name());
-                    assert_eq!(closest[i], lin.closest_hit(ray, *t_max), "{what}");
-                    assert_eq!(any[i], lin.any_hit(ray, *t_max), "{what}");
+                    let want = lin.closest_hit(ray, *t_max);
+                    assert_eq!(closest[i], want, "{what}");
+                    assert_eq!(closest_c[i], want, "coherent {what}");
+                    let want = lin.any_hit(ray, *t_max);
+                    assert_eq!(any[i], want, "{what}");
+                    assert_eq!(any_c[i], want, "coherent {what}");
                 }
             }
         }

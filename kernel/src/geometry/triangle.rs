@@ -67,6 +67,12 @@ impl ShearedRay {
         }
     }
 
+    /// The axis permutation `[kx, ky, kz]` and the shear `sx, sy, sz`.
+    #[inline(always)]
+    pub(crate) fn parts(&self) -> ([usize; 3], f32, f32, f32) {
+        (self.k, self.sx, self.sy, self.sz)
+    }
+
     /// `p - o`, permuted.
     #[inline(always)]
     fn local(&self, p: Vec3) -> Vec3 {

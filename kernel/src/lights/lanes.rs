@@ -8,7 +8,7 @@
 //! the incident term, the shadow ray with both ends offset, the BSDF
 //! value, the MIS weight and the contribution) runs in lanes over all the
 //! round's area-light samples. The choice of triangle and point stays
-//! per sample ([`queue`], scalar: a CDF search and, for a close emitter,
+//! per sample ([`Pending::queue`], scalar: a CDF search and, for a close emitter,
 //! the spherical construction), in the order the samples are drawn.
 //!
 //! Every lane does the scalar code's operations in the same order (`f32`

@@ -324,12 +324,19 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         } = scratch;
         live.clear();
         live.extend(0..paths.len() as u32);
+        // The first round's rays are camera rays of neighbouring pixels
+        // (and their shadow rays): coherent.
+        let mut coherent = true;
         while !live.is_empty() {
             queries.clear();
             queries.extend(live.iter().map(|&i| (paths[i as usize].ray, f32::INFINITY)));
             hits.clear();
             hits.resize(queries.len(), None);
-            accel.closest_hits(queries, hits);
+            if coherent {
+                accel.closest_hits_coherent(queries, hits);
+            } else {
+                accel.closest_hits(queries, hits);
+            }
             // The records shading reads, for every hit at once, so that
             // their cache misses overlap (on scenes large enough to miss).
             let blob = self.scene.blob;
@@ -397,7 +404,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             if !reserved {
                 // Without `shadows` nothing can cast one: every sample counts.
                 if self.scene.lights.shadows {
-                    accel.any_hits(&shadows.rays, occluded);
+                    any_hits(accel, coherent, &shadows.rays, occluded);
                     stats.shadow_rays += shadows.len() as u64;
                 }
             } else {
@@ -416,7 +423,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                 answers.clear();
                 answers.resize(traced.len(), false);
                 if self.scene.lights.shadows {
-                    accel.any_hits(traced, &mut answers);
+                    any_hits(accel, coherent, traced, &mut answers);
                     stats.shadow_rays += traced.len() as u64;
                 }
                 let mut k = 0;
@@ -448,6 +455,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                 }
             }
             std::mem::swap(live, next);
+            coherent = false;
         }
     }
 }
@@ -496,6 +504,15 @@ pub struct PathScratch {
     conts: super::continuation::Continuations,
     #[cfg(target_arch = "x86_64")]
     cont_rays: Vec<Option<(Ray, f32)>>,
+}
+
+/// The shadow rays of a round, through the coherent query when they are.
+fn any_hits(accel: &dyn Intersector, coherent: bool, rays: &[(Ray, f32)], out: &mut [bool]) {
+    if coherent {
+        accel.any_hits_coherent(rays, out);
+    } else {
+        accel.any_hits(rays, out);
+    }
 }
 
 /// Whether this CPU can finish light samples in AVX2 lanes.

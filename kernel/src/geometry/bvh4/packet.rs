@@ -1,0 +1,482 @@
+//! Eight coherent rays traced together, one per AVX2 lane (SIMD across
+//! rays).
+//!
+//! A packet walks the BVH once with a mask of the lanes still interested
+//! in each node: a child is entered when the box test passes for any
+//! lane, and carries the mask of those lanes down. A leaf's triangles are
+//! tested against all its lanes at once by a prefilter, the watertight
+//! test's own first half (translation, permutation, shear, the edge
+//! functions in `f64`, their signs, the determinant and the range of the
+//! scaled `t`) with the same operations in the same order, so it rejects
+//! exactly what the scalar test rejects at those steps and nothing else;
+//! the few lanes that pass (almost always real hits) are then tested by
+//! the scalar [`intersect_sheared`], which decides. The answers are those
+//! of single queries: a closest hit is the smallest `(t, order)` over all
+//! triangles whatever the visiting order, and the box tests are the
+//! scalar ones (same planes, same arithmetic, same NaN rule) in lanes.
+//!
+//! Lanes of one packet need not agree on anything: each keeps its own
+//! permutation (blends pick the axes per lane), its own limit and its own
+//! answer. What a packet costs is the union of its rays' walks: for rays
+//! that start together and point the same way (camera rays of neighbouring
+//! pixels, shadow rays from them to one light) that is about one ray's
+//! walk done for eight; for incoherent rays it is most of the tree, and a
+//! packet is slower than eight single rays.
+
+use super::{Hit, Ray, ShearedRay, Triangle, Wide4Intersector, WideNode, FAR_SCALE};
+use super::{LOOSE, STACK};
+use crate::geometry::accel::wins_tie;
+use crate::geometry::triangle::intersect_sheared;
+use glam::Vec3;
+use std::arch::x86_64::*;
+
+/// Rays per packet: one per 32-bit lane of an AVX register.
+const W: usize = 8;
+const ALL: u32 = (1 << W) - 1;
+
+/// The rays of a packet, one per lane. Lanes without a ray (a short last
+/// packet, or a ray that needs no traversal) hold a placeholder and are
+/// left out of every mask.
+struct Lanes {
+    o: [__m256; 3],
+    inv_d: [__m256; 3],
+    /// Per axis `a` of the sheared frame (x, y, z): lanes whose source axis
+    /// `k[a]` is 0, and lanes whose source axis is 1 (masks).
+    k_is0: [__m256; 3],
+    k_is1: [__m256; 3],
+    sx: __m256,
+    sy: __m256,
+    sz: __m256,
+    sheared: [ShearedRay; W],
+    rays: [Ray; W],
+    t_max: [f32; W],
+    /// Lanes that hold a ray to trace.
+    active: u32,
+}
+
+/// Lane `i` from `a` where `k[i] == 0`, from `b` where it is 1, from `c`
+/// otherwise.
+#[inline(always)]
+unsafe fn pick(is0: __m256, is1: __m256, a: __m256, b: __m256, c: __m256) -> __m256 {
+    _mm256_blendv_ps(_mm256_blendv_ps(c, b, is1), a, is0)
+}
+
+#[inline(always)]
+unsafe fn lt(a: __m256, b: __m256) -> __m256 {
+    _mm256_cmp_ps::<_CMP_LT_OQ>(a, b)
+}
+
+#[inline(always)]
+unsafe fn le(a: __m256, b: __m256) -> __m256 {
+    _mm256_cmp_ps::<_CMP_LE_OQ>(a, b)
+}
+
+/// `x[i] y[j] - y[i] x[j]` rounded to `f32` from `f64` (where the
+/// products are exact), lane by lane: `(x1 * y2 - y1 * x2) as f32` of the
+/// scalar test.
+#[inline(always)]
+unsafe fn edge(x: &[__m256; 3], y: &[__m256; 3], i: usize, j: usize) -> __m256 {
+    let lo = _mm256_cvtpd_ps(_mm256_sub_pd(
+        _mm256_mul_pd(low(x[i]), low(y[j])),
+        _mm256_mul_pd(low(y[i]), low(x[j])),
+    ));
+    let hi = _mm256_cvtpd_ps(_mm256_sub_pd(
+        _mm256_mul_pd(high(x[i]), high(y[j])),
+        _mm256_mul_pd(high(y[i]), high(x[j])),
+    ));
+    _mm256_set_m128(hi, lo)
+}
+
+/// Lanes 0 to 3 widened to `f64`.
+#[inline(always)]
+unsafe fn low(v: __m256) -> __m256d {
+    _mm256_cvtps_pd(_mm256_castps256_ps128(v))
+}
+
+/// Lanes 4 to 7 widened to `f64`.
+#[inline(always)]
+unsafe fn high(v: __m256) -> __m256d {
+    _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v))
+}
+
+#[inline(always)]
+unsafe fn load(v: &[f32; W]) -> __m256 {
+    _mm256_loadu_ps(v.as_ptr())
+}
+
+/// All ones where `bits` is set, as a float mask.
+#[inline(always)]
+fn mask_of(bits: [bool; W]) -> [f32; W] {
+    bits.map(|b| if b { f32::from_bits(u32::MAX) } else { 0.0 })
+}
+
+impl Lanes {
+    /// The packet of `rays` (at most `W`); lanes whose ray needs no
+    /// traversal (zero or non-finite direction) are not active.
+    #[inline(always)]
+    unsafe fn new(rays: &[(Ray, f32)]) -> Lanes {
+        let placeholder = Ray::new(Vec3::ZERO, Vec3::Z);
+        let mut lane_rays = [placeholder; W];
+        let mut sheared = [ShearedRay::placeholder(); W];
+        let mut t_max = [0.0f32; W];
+        let mut active = 0;
+        for (i, (ray, t)) in rays.iter().enumerate().take(W) {
+            if let Some(s) = ShearedRay::new(ray) {
+                lane_rays[i] = *ray;
+                sheared[i] = s;
+                t_max[i] = *t;
+                active |= 1 << i;
+            }
+        }
+        let o: [[f32; W]; 3] = std::array::from_fn(|a| lane_rays.map(|r| r.o[a]));
+        let inv_d: [[f32; W]; 3] = std::array::from_fn(|a| lane_rays.map(|r| r.d.recip()[a]));
+        let parts = sheared.map(|s| s.parts());
+        let k_is = |a: usize, k: usize| mask_of(std::array::from_fn(|i| parts[i].0[a] == k));
+        let (k0, k1) = (k_is(0, 0), k_is(0, 1));
+        let (k2, k3) = (k_is(1, 0), k_is(1, 1));
+        let (k4, k5) = (k_is(2, 0), k_is(2, 1));
+        Lanes {
+            o: [load(&o[0]), load(&o[1]), load(&o[2])],
+            inv_d: [load(&inv_d[0]), load(&inv_d[1]), load(&inv_d[2])],
+            k_is0: [load(&k0), load(&k2), load(&k4)],
+            k_is1: [load(&k1), load(&k3), load(&k5)],
+            sx: load(&parts.map(|p| p.1)),
+            sy: load(&parts.map(|p| p.2)),
+            sz: load(&parts.map(|p| p.3)),
+            sheared,
+            rays: lane_rays,
+            t_max,
+            active,
+        }
+    }
+
+    /// The lanes whose ray enters the box `(lo, hi)` within `[0, limit]`
+    /// (as `Scalar::test` for one slot, in lanes), and their entry
+    /// distances.
+    #[inline(always)]
+    unsafe fn enter(&self, lo: [f32; 3], hi: [f32; 3], limit: __m256) -> (u32, __m256) {
+        let scale = _mm256_set1_ps(FAR_SCALE);
+        let mut t0 = _mm256_setzero_ps();
+        let mut t1 = limit;
+        for a in 0..3 {
+            let (l, h) = (_mm256_set1_ps(lo[a]), _mm256_set1_ps(hi[a]));
+            // The near plane is the max plane where the inverse direction
+            // is negative (its sign bit set, -0's -inf too), as `SlabRay4`.
+            let inv = self.inv_d[a];
+            let pn = _mm256_blendv_ps(l, h, inv);
+            let pf = _mm256_blendv_ps(h, l, inv);
+            let near = _mm256_mul_ps(_mm256_sub_ps(pn, self.o[a]), inv);
+            let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(pf, self.o[a]), inv), scale);
+            t0 = _mm256_max_ps(near, t0);
+            t1 = _mm256_min_ps(far, t1);
+        }
+        let m = _mm256_movemask_ps(le(t0, t1)) as u32;
+        (m, t0)
+    }
+
+    /// The lanes the watertight test of `tri` may accept with their
+    /// limits `limit`: it rejects every other lane at its edge-function or
+    /// range steps (see the module docs).
+    #[inline(always)]
+    unsafe fn candidates(&self, tri: &Triangle, limit: __m256) -> u32 {
+        let zero = _mm256_setzero_ps();
+        // Translate, permute, shear: (x, y, z) per vertex.
+        let mut x = [zero; 3];
+        let mut y = [zero; 3];
+        let mut z = [zero; 3];
+        for (j, p) in tri.v.iter().enumerate() {
+            let dx = _mm256_sub_ps(_mm256_set1_ps(p[0]), self.o[0]);
+            let dy = _mm256_sub_ps(_mm256_set1_ps(p[1]), self.o[1]);
+            let dz = _mm256_sub_ps(_mm256_set1_ps(p[2]), self.o[2]);
+            let lx = pick(self.k_is0[0], self.k_is1[0], dx, dy, dz);
+            let ly = pick(self.k_is0[1], self.k_is1[1], dx, dy, dz);
+            let lz = pick(self.k_is0[2], self.k_is1[2], dx, dy, dz);
+            z[j] = lz;
+            x[j] = _mm256_add_ps(lx, _mm256_mul_ps(self.sx, lz));
+            y[j] = _mm256_add_ps(ly, _mm256_mul_ps(self.sy, lz));
+        }
+        // Edge functions, products exact in f64, as the scalar test.
+        let e = [edge(&x, &y, 1, 2), edge(&x, &y, 2, 0), edge(&x, &y, 0, 1)];
+        let neg = _mm256_or_ps(_mm256_or_ps(lt(e[0], zero), lt(e[1], zero)), lt(e[2], zero));
+        let pos = _mm256_or_ps(_mm256_or_ps(lt(zero, e[0]), lt(zero, e[1])), lt(zero, e[2]));
+        let det = _mm256_add_ps(_mm256_add_ps(e[0], e[1]), e[2]);
+        let zs = [
+            _mm256_mul_ps(z[0], self.sz),
+            _mm256_mul_ps(z[1], self.sz),
+            _mm256_mul_ps(z[2], self.sz),
+        ];
+        let ts = _mm256_add_ps(
+            _mm256_add_ps(_mm256_mul_ps(e[0], zs[0]), _mm256_mul_ps(e[1], zs[1])),
+            _mm256_mul_ps(e[2], zs[2]),
+        );
+        let loose = _mm256_mul_ps(
+            _mm256_mul_ps(limit, det),
+            _mm256_set1_ps(1.0 + 4.0 * f32::EPSILON),
+        );
+        let eq = _mm256_cmp_ps::<_CMP_EQ_OQ>(det, zero);
+        let neg_det = _mm256_and_ps(lt(det, zero), _mm256_or_ps(le(zero, ts), lt(ts, loose)));
+        let pos_det = _mm256_and_ps(lt(zero, det), _mm256_or_ps(le(ts, zero), lt(loose, ts)));
+        let reject = _mm256_or_ps(
+            _mm256_or_ps(_mm256_and_ps(neg, pos), eq),
+            _mm256_or_ps(neg_det, pos_det),
+        );
+        !(_mm256_movemask_ps(reject) as u32) & ALL
+    }
+}
+
+/// A node or leaf still to visit, with the lanes that entered its box.
+#[derive(Clone, Copy)]
+struct Entry {
+    child: u32,
+    count: u32,
+    lanes: u32,
+}
+
+/// What a packet query does at leaves: closest or any hit.
+trait Query {
+    type Out: Copy;
+    /// The limits the lanes' boxes are culled at.
+    fn cull(&self) -> __m256;
+    /// Tests `tri` (blob index `i`) for lanes `m`; returns the lanes that
+    /// are done (any hit).
+    fn leaf(&mut self, lanes: &Lanes, tri: &Triangle, i: u32, m: u32) -> u32;
+    fn out(&self, lane: usize) -> Self::Out;
+}
+
+struct Closest<'o> {
+    order: &'o [formats::TriInfo],
+    best: [Option<Hit>; W],
+    /// Triangles are tested against `limit` (exactly `t_max` until the
+    /// first hit), boxes against `cull`; as the single walk.
+    limit: [f32; W],
+    cull: [f32; W],
+}
+
+impl Query for Closest<'_> {
+    type Out = Option<Hit>;
+
+    #[inline(always)]
+    fn cull(&self) -> __m256 {
+        // Safety: this module's code runs only in functions compiled with
+        // AVX2, on CPUs that have it.
+        unsafe { load(&self.cull) }
+    }
+
+    #[inline(always)]
+    fn leaf(&mut self, lanes: &Lanes, tri: &Triangle, i: u32, m: u32) -> u32 {
+        // Safety: as `cull`.
+        let mut c = unsafe { lanes.candidates(tri, load(&self.limit)) } & m;
+        while c != 0 {
+            let l = c.trailing_zeros() as usize;
+            c &= c - 1;
+            let [a, b, d] = tri.v.map(Vec3::from_array);
+            let Some(h) = intersect_sheared(&lanes.sheared[l], self.limit[l], a, b, d) else {
+                continue;
+            };
+            let wins = |b: Hit| h.t < b.t || (h.t == b.t && wins_tie(self.order, i, b.tri));
+            if self.best[l].is_none_or(wins) {
+                self.best[l] = Some(Hit {
+                    t: h.t,
+                    b: h.b,
+                    tri: i,
+                });
+                self.limit[l] = lanes.t_max[l].min(h.t * LOOSE);
+                self.cull[l] = self.limit[l] * LOOSE;
+            }
+        }
+        0
+    }
+
+    fn out(&self, lane: usize) -> Option<Hit> {
+        self.best[lane]
+    }
+}
+
+struct Any {
+    limit: [f32; W],
+    cull: [f32; W],
+    hit: u32,
+}
+
+impl Query for Any {
+    type Out = bool;
+
+    #[inline(always)]
+    fn cull(&self) -> __m256 {
+        // Safety: as `Closest::cull`.
+        unsafe { load(&self.cull) }
+    }
+
+    #[inline(always)]
+    fn leaf(&mut self, lanes: &Lanes, tri: &Triangle, _i: u32, m: u32) -> u32 {
+        // Safety: as `Closest::cull`.
+        let mut c = unsafe { lanes.candidates(tri, load(&self.limit)) } & m;
+        while c != 0 {
+            let l = c.trailing_zeros() as usize;
+            c &= c - 1;
+            let [a, b, d] = tri.v.map(Vec3::from_array);
+            if intersect_sheared(&lanes.sheared[l], self.limit[l], a, b, d).is_some() {
+                self.hit |= 1 << l;
+            }
+        }
+        self.hit
+    }
+
+    fn out(&self, lane: usize) -> bool {
+        self.hit >> lane & 1 != 0
+    }
+}
+
+/// Walks the packet through the tree; `false` if the stack overflowed
+/// (the caller then answers each ray alone).
+#[inline(always)]
+unsafe fn walk<N: WideNode, Q: Query>(bvh: &Wide4Intersector<N>, lanes: &Lanes, q: &mut Q) -> bool {
+    let none = Entry {
+        child: 0,
+        count: 0,
+        lanes: 0,
+    };
+    let mut stack = [none; STACK];
+    let mut sp = 0;
+    let mut cur = Entry {
+        lanes: lanes.active,
+        ..none
+    };
+    // Lanes with their answer (any hit).
+    let mut done = 0u32;
+    loop {
+        if cur.count > 0 {
+            let first = cur.child as usize;
+            let tris = &bvh.triangles[first..first + cur.count as usize];
+            for (i, tri) in (first as u32..).zip(tris) {
+                done |= q.leaf(lanes, tri, i, cur.lanes & !done);
+                if done & cur.lanes == cur.lanes {
+                    break;
+                }
+            }
+            if done == lanes.active {
+                return true;
+            }
+        } else {
+            let node = &bvh.nodes[cur.child as usize];
+            let cull = q.cull();
+            let mut hits = [(0.0f32, none); 8];
+            let mut n = 0;
+            let mut used = node.used();
+            while used != 0 {
+                let s = used.trailing_zeros() as usize;
+                used &= used - 1;
+                let (lo, hi) = node.slot_box(s);
+                let (m, t0) = lanes.enter(lo, hi, cull);
+                let m = m & cur.lanes & !done;
+                if m == 0 {
+                    continue;
+                }
+                let mut t = [0.0f32; W];
+                _mm256_storeu_ps(t.as_mut_ptr(), t0);
+                let e = (
+                    t[m.trailing_zeros() as usize],
+                    Entry {
+                        child: node.child(s),
+                        count: node.count(s),
+                        lanes: m,
+                    },
+                );
+                // Near to far by the first lane's entry distance.
+                let mut j = n;
+                while j > 0 && hits[j - 1].0 > e.0 {
+                    hits[j] = hits[j - 1];
+                    j -= 1;
+                }
+                hits[j] = e;
+                n += 1;
+            }
+            if n > 0 {
+                if sp + n - 1 > STACK {
+                    return false;
+                }
+                for &(_, e) in hits[1..n].iter().rev() {
+                    stack[sp] = e;
+                    sp += 1;
+                }
+                cur = hits[0].1;
+                continue;
+            }
+        }
+        loop {
+            if sp == 0 {
+                return true;
+            }
+            sp -= 1;
+            cur = stack[sp];
+            cur.lanes &= !done;
+            if cur.lanes != 0 {
+                break;
+            }
+        }
+    }
+}
+
+/// Closest hits of `rays` in packets of eight; `single` answers a ray
+/// alone (after a stack overflow).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn closest_hits<N: WideNode>(
+    bvh: &Wide4Intersector<N>,
+    rays: &[(Ray, f32)],
+    out: &mut [Option<Hit>],
+    single: impl Fn(&Ray, f32) -> Option<Hit>,
+) {
+    for (rays, out) in rays.chunks(W).zip(out.chunks_mut(W)) {
+        let lanes = Lanes::new(rays);
+        let mut q = Closest {
+            order: bvh.order,
+            best: [None; W],
+            limit: lanes.t_max,
+            cull: lanes.t_max.map(|t| t * LOOSE),
+        };
+        let whole = bvh.nodes.is_empty() || lanes.active == 0 || walk(bvh, &lanes, &mut q);
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = if whole {
+                q.out(l)
+            } else if lanes.active >> l & 1 != 0 {
+                single(&lanes.rays[l], lanes.t_max[l])
+            } else {
+                None
+            };
+        }
+    }
+}
+
+/// Any hits of `rays` in packets of eight; `single` answers a ray alone.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn any_hits<N: WideNode>(
+    bvh: &Wide4Intersector<N>,
+    rays: &[(Ray, f32)],
+    out: &mut [bool],
+    single: impl Fn(&Ray, f32) -> bool,
+) {
+    for (rays, out) in rays.chunks(W).zip(out.chunks_mut(W)) {
+        let lanes = Lanes::new(rays);
+        let mut q = Any {
+            limit: lanes.t_max,
+            cull: lanes.t_max.map(|t| t * LOOSE),
+            hit: 0,
+        };
+        let whole = bvh.nodes.is_empty() || lanes.active == 0 || walk(bvh, &lanes, &mut q);
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = if whole {
+                q.out(l)
+            } else if lanes.active >> l & 1 != 0 {
+                single(&lanes.rays[l], lanes.t_max[l])
+            } else {
+                false
+            };
+        }
+    }
+}
