@@ -127,6 +127,21 @@ pub trait WideNode: Copy + Sync + std::fmt::Debug {
     fn used(&self) -> u32;
     /// Slot `s`'s box (min, max), decoded as the child tests decode it.
     fn slot_box(&self, s: usize) -> ([f32; 3], [f32; 3]);
+    /// Every slot's box at once: plane `p` (`min_x, min_y, min_z, max_x,
+    /// max_y, max_z`) of slot `s` at `[p][s]`, as [`WideNode::slot_box`]
+    /// decodes it (slots past the node's width are zero).
+    #[inline(always)]
+    fn planes(&self) -> [[f32; 8]; 6] {
+        let mut out = [[0.0; 8]; 6];
+        for s in 0..4 {
+            let (lo, hi) = self.slot_box(s);
+            for a in 0..3 {
+                out[a][s] = lo[a];
+                out[a + 3][s] = hi[a];
+            }
+        }
+        out
+    }
     fn child(&self, s: usize) -> u32;
     fn count(&self, s: usize) -> u32;
 }
@@ -188,6 +203,18 @@ impl WideNode for Bvh8QNode {
     #[inline(always)]
     fn slot_box(&self, s: usize) -> ([f32; 3], [f32; 3]) {
         Bvh8QNode::slot_box(self, s)
+    }
+    #[inline(always)]
+    fn planes(&self) -> [[f32; 8]; 6] {
+        let scale = [self.scale(0), self.scale(1), self.scale(2)];
+        let mut out = [[0.0; 8]; 6];
+        for (p, row) in out.iter_mut().enumerate() {
+            let (origin, step) = (self.origin[p % 3], scale[p % 3]);
+            for (s, x) in row.iter_mut().enumerate() {
+                *x = origin + self.q[8 * p + s] as f32 * step;
+            }
+        }
+        out
     }
     #[inline(always)]
     fn used(&self) -> u32 {

@@ -363,10 +363,12 @@ unsafe fn walk<N: WideNode, Q: Query>(bvh: &Wide4Intersector<N>, lanes: &Lanes, 
             let mut hits = [(0.0f32, none); 8];
             let mut n = 0;
             let mut used = node.used();
+            let planes = node.planes();
             while used != 0 {
                 let s = used.trailing_zeros() as usize;
                 used &= used - 1;
-                let (lo, hi) = node.slot_box(s);
+                let lo = [planes[0][s], planes[1][s], planes[2][s]];
+                let hi = [planes[3][s], planes[4][s], planes[5][s]];
                 let (m, t0) = lanes.enter(lo, hi, cull);
                 let m = m & cur.lanes & !done;
                 if m == 0 {
