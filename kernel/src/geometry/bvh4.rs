@@ -132,15 +132,14 @@ pub trait WideNode: Copy + Sync + std::fmt::Debug {
     /// decodes it (slots past the node's width are zero).
     #[inline(always)]
     fn planes(&self) -> [[f32; 8]; 6] {
-        let mut out = [[0.0; 8]; 6];
-        for s in 0..4 {
-            let (lo, hi) = self.slot_box(s);
-            for a in 0..3 {
-                out[a][s] = lo[a];
-                out[a + 3][s] = hi[a];
-            }
-        }
-        out
+        let boxes: [_; 4] = std::array::from_fn(|s| self.slot_box(s));
+        std::array::from_fn(|p| {
+            std::array::from_fn(|s| match boxes.get(s) {
+                Some((lo, _)) if p < 3 => lo[p],
+                Some((_, hi)) => hi[p - 3],
+                None => 0.0,
+            })
+        })
     }
     fn child(&self, s: usize) -> u32;
     fn count(&self, s: usize) -> u32;
