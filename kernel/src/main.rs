@@ -150,6 +150,11 @@ enum Command {
         /// that their memory waits overlap. Same hits, for timing.
         #[arg(long)]
         one_at_a_time: bool,
+        /// Trace through the coherent batch queries (packets of eight rays
+        /// in AVX2 lanes, meant for rays that start together and point the
+        /// same way, as camera rays). Same hits, for timing.
+        #[arg(long, conflicts_with = "one_at_a_time")]
+        coherent: bool,
     },
     /// Render at increasing samples per pixel and measure the error against
     /// a reference: a CSV of time and error per level, and a log-log plot.
@@ -183,6 +188,7 @@ struct TraceArgs<'a> {
     out: Option<&'a Path>,
     quiet: bool,
     one_at_a_time: bool,
+    coherent: bool,
 }
 
 fn trace(a: &TraceArgs) -> ExitCode {
@@ -228,7 +234,12 @@ fn trace(a: &TraceArgs) -> ExitCode {
         first.first_ray = Some(start.elapsed());
     }
     let threads = a.threads.map(|n| n as usize);
-    let traced = match kernel::trace::trace_with(&accel, &rays, query, threads, !a.one_at_a_time) {
+    let traced = if a.coherent {
+        kernel::trace::trace(&kernel::geometry::Coherent(&accel), &rays, query, threads)
+    } else {
+        kernel::trace::trace_with(&accel, &rays, query, threads, !a.one_at_a_time)
+    };
+    let traced = match traced {
         Ok(t) => t,
         Err(e) => return fail(e, 1),
     };
@@ -245,6 +256,8 @@ fn trace(a: &TraceArgs) -> ExitCode {
             if a.any_hit { "any-hit" } else { "closest-hit" },
             if a.one_at_a_time {
                 " (one at a time)"
+            } else if a.coherent {
+                " (coherent: packets)"
             } else {
                 ""
             },
@@ -449,6 +462,7 @@ fn main() -> ExitCode {
                 out,
                 quiet,
                 one_at_a_time,
+                coherent,
             }),
             _,
             _,
@@ -460,6 +474,7 @@ fn main() -> ExitCode {
             out: out.as_deref(),
             quiet: *quiet,
             one_at_a_time: *one_at_a_time,
+            coherent: *coherent,
         }),
         (Some(Command::Converge(args)), _, _) => match kernel::converge::run(args) {
             Ok(()) => ExitCode::SUCCESS,

@@ -238,19 +238,28 @@ fn any_hit_writes_zero_for_a_hit() {
 }
 
 #[test]
-fn same_hits_whatever_the_thread_count_and_intersector() {
+fn same_hits_whatever_the_thread_count_intersector_and_mode() {
     let dir = tempfile::tempdir().unwrap();
     let rays = rays_file(dir.path(), "rays.bin", &scattered(5000));
     let mut outputs = vec![];
     for bvh in [false, true] {
         let scene = blob(dir.path(), bvh);
         for any in [false, true] {
-            for threads in ["1", "2", "3"] {
+            for (threads, mode) in [
+                ("1", ""),
+                ("2", ""),
+                ("3", ""),
+                ("1", "--one-at-a-time"),
+                ("2", "--coherent"),
+            ] {
                 let hits = dir.path().join("h.bin");
                 let mut args = vec!["trace", s(&scene), "--rays", s(&rays), "-q"];
                 args.extend(["--threads", threads, "--out", s(&hits)]);
                 if any {
                     args.push("--any-hit");
+                }
+                if !mode.is_empty() {
+                    args.push(mode);
                 }
                 let o = kernel(&args);
                 assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));

@@ -77,6 +77,28 @@ impl<I: Intersector + ?Sized> Intersector for OneAtATime<'_, I> {
     }
 }
 
+/// `I` whose batch queries are its coherent ones
+/// ([`Intersector::closest_hits_coherent`]), for timing them.
+pub struct Coherent<'a, I: ?Sized>(pub &'a I);
+
+impl<I: Intersector + ?Sized> Intersector for Coherent<'_, I> {
+    fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        self.0.closest_hit(ray, t_max)
+    }
+
+    fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
+        self.0.any_hit(ray, t_max)
+    }
+
+    fn closest_hits(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
+        self.0.closest_hits_coherent(rays, out)
+    }
+
+    fn any_hits(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
+        self.0.any_hits_coherent(rays, out)
+    }
+}
+
 /// Whether hit triangle `a` wins a tie (equal `t`) against `b`: the one
 /// earlier in document order (`order[i].source`, SEMANTICS §10), then the
 /// lower blob index. An empty `order` (a blob-free test intersector) leaves
