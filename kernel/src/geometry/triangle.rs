@@ -67,8 +67,10 @@ impl ShearedRay {
         }
     }
 
-    /// The axis permutation `[kx, ky, kz]` and the shear `sx, sy, sz`.
+    /// The axis permutation `[kx, ky, kz]` and the shear `sx, sy, sz`
+    /// (for the AVX2 packets).
     #[inline(always)]
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     pub(crate) fn parts(&self) -> ([usize; 3], f32, f32, f32) {
         (self.k, self.sx, self.sy, self.sz)
     }
