@@ -23,7 +23,7 @@
 //! walk done for eight; for incoherent rays it is most of the tree, and a
 //! packet is slower than eight single rays.
 
-use super::{Hit, Ray, ShearedRay, Triangle, Wide4Intersector, WideNode, FAR_SCALE};
+use super::{Hit, Ray, ShearedRay, TriHit, Triangle, Wide4Intersector, WideNode, FAR_SCALE};
 use super::{LOOSE, STACK};
 use crate::geometry::accel::wins_tie;
 use crate::geometry::triangle::intersect_sheared;
@@ -232,15 +232,34 @@ struct Entry {
     lanes: u32,
 }
 
-/// What a packet query does at leaves: closest or any hit.
+/// What a packet query keeps: closest or any hit.
 trait Query {
     type Out: Copy;
+    /// The limits the lanes' triangles are tested against.
+    fn limit(&self) -> &[f32; W];
     /// The limits the lanes' boxes are culled at.
-    fn cull(&self) -> __m256;
-    /// Tests `tri` (blob index `i`) for lanes `m`; returns the lanes that
-    /// are done (any hit).
-    fn leaf(&mut self, lanes: &Lanes, tri: &Triangle, i: u32, m: u32) -> u32;
+    fn cull(&self) -> &[f32; W];
+    /// Lane `l` hits triangle `i` at `h` (within its limit); `true` when
+    /// the lane has its answer.
+    fn hit(&mut self, l: usize, h: TriHit, i: u32) -> bool;
     fn out(&self, lane: usize) -> Self::Out;
+}
+
+/// Tests `tri` (blob index `i`) for the lanes `m` of `q`; returns the
+/// lanes that have their answer.
+#[inline(always)]
+unsafe fn leaf<Q: Query>(q: &mut Q, lanes: &Lanes, tri: &Triangle, i: u32, m: u32) -> u32 {
+    let mut c = lanes.candidates(tri, load(q.limit())) & m;
+    let mut done = 0;
+    while c != 0 {
+        let l = c.trailing_zeros() as usize;
+        c &= c - 1;
+        let [a, b, d] = tri.v.map(Vec3::from_array);
+        if let Some(h) = intersect_sheared(&lanes.sheared[l], q.limit()[l], a, b, d) {
+            done |= (q.hit(l, h, i) as u32) << l;
+        }
+    }
+    done
 }
 
 struct Closest<'o> {
@@ -250,41 +269,33 @@ struct Closest<'o> {
     /// first hit), boxes against `cull`; as the single walk.
     limit: [f32; W],
     cull: [f32; W],
+    t_max: [f32; W],
 }
 
 impl Query for Closest<'_> {
     type Out = Option<Hit>;
 
-    #[inline(always)]
-    fn cull(&self) -> __m256 {
-        // Safety: this module's code runs only in functions compiled with
-        // AVX2, on CPUs that have it.
-        unsafe { load(&self.cull) }
+    fn limit(&self) -> &[f32; W] {
+        &self.limit
+    }
+
+    fn cull(&self) -> &[f32; W] {
+        &self.cull
     }
 
     #[inline(always)]
-    fn leaf(&mut self, lanes: &Lanes, tri: &Triangle, i: u32, m: u32) -> u32 {
-        // Safety: as `cull`.
-        let mut c = unsafe { lanes.candidates(tri, load(&self.limit)) } & m;
-        while c != 0 {
-            let l = c.trailing_zeros() as usize;
-            c &= c - 1;
-            let [a, b, d] = tri.v.map(Vec3::from_array);
-            let Some(h) = intersect_sheared(&lanes.sheared[l], self.limit[l], a, b, d) else {
-                continue;
-            };
-            let wins = |b: Hit| h.t < b.t || (h.t == b.t && wins_tie(self.order, i, b.tri));
-            if self.best[l].is_none_or(wins) {
-                self.best[l] = Some(Hit {
-                    t: h.t,
-                    b: h.b,
-                    tri: i,
-                });
-                self.limit[l] = lanes.t_max[l].min(h.t * LOOSE);
-                self.cull[l] = self.limit[l] * LOOSE;
-            }
+    fn hit(&mut self, l: usize, h: TriHit, i: u32) -> bool {
+        let wins = |b: Hit| h.t < b.t || (h.t == b.t && wins_tie(self.order, i, b.tri));
+        if self.best[l].is_none_or(wins) {
+            self.best[l] = Some(Hit {
+                t: h.t,
+                b: h.b,
+                tri: i,
+            });
+            self.limit[l] = self.t_max[l].min(h.t * LOOSE);
+            self.cull[l] = self.limit[l] * LOOSE;
         }
-        0
+        false
     }
 
     fn out(&self, lane: usize) -> Option<Hit> {
@@ -301,25 +312,18 @@ struct Any {
 impl Query for Any {
     type Out = bool;
 
-    #[inline(always)]
-    fn cull(&self) -> __m256 {
-        // Safety: as `Closest::cull`.
-        unsafe { load(&self.cull) }
+    fn limit(&self) -> &[f32; W] {
+        &self.limit
+    }
+
+    fn cull(&self) -> &[f32; W] {
+        &self.cull
     }
 
     #[inline(always)]
-    fn leaf(&mut self, lanes: &Lanes, tri: &Triangle, _i: u32, m: u32) -> u32 {
-        // Safety: as `Closest::cull`.
-        let mut c = unsafe { lanes.candidates(tri, load(&self.limit)) } & m;
-        while c != 0 {
-            let l = c.trailing_zeros() as usize;
-            c &= c - 1;
-            let [a, b, d] = tri.v.map(Vec3::from_array);
-            if intersect_sheared(&lanes.sheared[l], self.limit[l], a, b, d).is_some() {
-                self.hit |= 1 << l;
-            }
-        }
-        self.hit
+    fn hit(&mut self, l: usize, _h: TriHit, _i: u32) -> bool {
+        self.hit |= 1 << l;
+        true
     }
 
     fn out(&self, lane: usize) -> bool {
@@ -349,7 +353,7 @@ unsafe fn walk<N: WideNode, Q: Query>(bvh: &Wide4Intersector<N>, lanes: &Lanes, 
             let first = cur.child as usize;
             let tris = &bvh.triangles[first..first + cur.count as usize];
             for (i, tri) in (first as u32..).zip(tris) {
-                done |= q.leaf(lanes, tri, i, cur.lanes & !done);
+                done |= leaf(q, lanes, tri, i, cur.lanes & !done);
                 if done & cur.lanes == cur.lanes {
                     break;
                 }
@@ -359,7 +363,7 @@ unsafe fn walk<N: WideNode, Q: Query>(bvh: &Wide4Intersector<N>, lanes: &Lanes, 
             }
         } else {
             let node = &bvh.nodes[cur.child as usize];
-            let cull = q.cull();
+            let cull = load(q.cull());
             let mut hits = [(0.0f32, none); 8];
             let mut n = 0;
             let mut used = node.used();
@@ -438,6 +442,7 @@ pub(super) unsafe fn closest_hits<N: WideNode>(
             best: [None; W],
             limit: lanes.t_max,
             cull: lanes.t_max.map(|t| t * LOOSE),
+            t_max: lanes.t_max,
         };
         let whole = bvh.nodes.is_empty() || lanes.active == 0 || walk(bvh, &lanes, &mut q);
         for (l, o) in out.iter_mut().enumerate() {
