@@ -35,7 +35,9 @@ pub struct Pending {
     len: usize,
 }
 
-/// Eight pending samples, one per lane (lanes past the end hold zeros).
+/// Eight pending samples, one per lane (in the last chunk, lanes past the
+/// queue's end hold zeros or an earlier round's values: they are computed
+/// and never written out).
 #[derive(Clone, Copy, Debug, Default)]
 struct Chunk {
     /// The shadow entry each fills (`rays[slot]`, `contrib[slot]`).
