@@ -234,3 +234,86 @@ pub(crate) unsafe fn offset(p: V3, err: V3, n: V3, w: V3) -> V3 {
 pub(crate) unsafe fn load8(a: &[f32; W]) -> __m256 {
     _mm256_loadu_ps(a.as_ptr())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::offset_ray_origin;
+    use crate::sampling::Rng;
+    use glam::Vec3;
+
+    /// [`offset`] in lanes is `offset_ray_origin` bit for bit (any NaN
+    /// the same NaN), for offsets of every sign and size and points at
+    /// zero, subnormal, huge and infinite values, with axis-aligned normals
+    /// (offsets exactly zero on two axes) among them.
+    #[test]
+    fn lane_offset_is_the_scalar_offset() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let specials = [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            -f32::from_bits(1),
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        let mut rng = Rng::new(11, 12);
+        let pick = |rng: &mut Rng| {
+            let r = rng.next_u32();
+            match r % 4 {
+                0 => specials[(r >> 8) as usize % specials.len()],
+                1 => f32::from_bits(rng.next_u32()),
+                _ => (rng.uniform() - 0.5) * 10f32.powi((r >> 8) as i32 % 20 - 10),
+            }
+        };
+        for _ in 0..25_000 {
+            let mut lanes = [[[0.0f32; W]; 3]; 4];
+            let mut want = [Vec3::ZERO; W];
+            for (i, w) in want.iter_mut().enumerate() {
+                let v: [Vec3; 4] = std::array::from_fn(|_| {
+                    Vec3::new(pick(&mut rng), pick(&mut rng), pick(&mut rng))
+                });
+                let n = if rng.uniform() < 0.3 {
+                    [Vec3::X, Vec3::NEG_Y, Vec3::Z][rng.next_u32() as usize % 3]
+                } else {
+                    v[2]
+                };
+                let (p, err, dir) = (v[0], v[1].abs(), v[3]);
+                *w = offset_ray_origin(p, err, n, dir);
+                for (k, x) in [p, err, n, dir].iter().enumerate() {
+                    for a in 0..3 {
+                        lanes[k][a][i] = x[a];
+                    }
+                }
+            }
+            // Safety: AVX2 was detected above.
+            let got = unsafe { offset_lanes(&lanes) };
+            for (i, w) in want.iter().enumerate() {
+                for a in 0..3 {
+                    let (x, y) = (w[a], got[a][i]);
+                    let same = x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan());
+                    assert!(same, "lane {i} axis {a}: {x:e} vs {y:e} ({w:?})");
+                }
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    unsafe fn offset_lanes(l: &[[[f32; W]; 3]; 4]) -> [[f32; W]; 3] {
+        offset(
+            V3::load(&l[0]),
+            V3::load(&l[1]),
+            V3::load(&l[2]),
+            V3::load(&l[3]),
+        )
+        .lanes()
+    }
+}
