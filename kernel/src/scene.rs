@@ -7,6 +7,13 @@ use crate::geometry::Accel;
 use crate::lights::Lights;
 use crate::shading::{MaterialError, Materials};
 use formats::Blob;
+use glam::Vec3;
+
+/// Scenes of at most this many triangles keep every triangle's geometric
+/// normal ([`Scene::normals`]): 12 bytes each stay in the caches, and a
+/// hit then reads its normal instead of computing it. Larger scenes
+/// compute it per hit (a table that misses the cache would cost more).
+pub const NORMALS_UPTO: usize = 16 * 1024;
 
 /// What every renderer reads.
 #[derive(Clone, Debug)]
@@ -16,6 +23,9 @@ pub struct Scene<'a> {
     pub materials: Materials<'a>,
     pub lights: Lights<'a>,
     pub camera: PinholeCamera,
+    /// The front-face normal of every triangle ([`crate::shading::front_normal`])
+    /// on scenes of at most [`NORMALS_UPTO`] triangles; empty otherwise.
+    pub normals: Vec<Vec3>,
 }
 
 impl<'a> Scene<'a> {
@@ -26,6 +36,14 @@ impl<'a> Scene<'a> {
             materials: Materials::new(blob)?,
             lights: Lights::new(blob),
             camera: PinholeCamera::new(&blob.manifest.camera),
+            normals: if blob.triangles.len() <= NORMALS_UPTO {
+                blob.triangles
+                    .iter()
+                    .map(|t| crate::shading::front_normal(t.v.map(Vec3::from_array)))
+                    .collect()
+            } else {
+                Vec::new()
+            },
         })
     }
 }

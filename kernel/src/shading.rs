@@ -67,18 +67,27 @@ impl SurfacePoint {
     /// derivatives are zero otherwise).
     #[inline]
     pub fn new_in<V: Variant>(blob: &Blob, ray: &Ray, hit: &Hit) -> SurfacePoint {
+        Self::new_with::<V>(blob, ray, hit, &[])
+    }
+
+    /// [`SurfacePoint::new_in`] with the front faces' geometric normals
+    /// `normals[i]` ([`front_normal`] of each triangle) where given (empty:
+    /// computed here): the same surface point.
+    #[inline]
+    pub fn new_with<V: Variant>(
+        blob: &Blob,
+        ray: &Ray,
+        hit: &Hit,
+        normals: &[Vec3],
+    ) -> SurfacePoint {
         let i = hit.tri as usize;
         let v = blob.triangles[i].v.map(Vec3::from_array);
         let (p, p_err) = hit_point(hit.b, v[0], v[1], v[2]);
-        // The geometric normal in f64, so that tiny triangles still have one.
         let dv = v.map(|x| x.as_dvec3());
-        let ng_front = normalize_or(
-            (dv[1] - dv[0])
-                .cross(dv[2] - dv[0])
-                .normalize_or_zero()
-                .as_vec3(),
-            Vec3::Z,
-        );
+        let ng_front = match normals.get(i) {
+            Some(&n) => n,
+            None => front_normal(v),
+        };
         let front = ng_front.dot(ray.d) <= 0.0;
         let side = if front { 1.0 } else { -1.0 };
 
@@ -134,6 +143,20 @@ impl SurfacePoint {
     pub fn is_emitter(&self) -> bool {
         self.light != NO_LIGHT
     }
+}
+
+/// The unit normal of the front (CCW) face of triangle `v`, computed in
+/// `f64` so that tiny triangles still have one; `+z` for a degenerate one.
+#[inline]
+pub fn front_normal(v: [Vec3; 3]) -> Vec3 {
+    let dv = v.map(|x| x.as_dvec3());
+    normalize_or(
+        (dv[1] - dv[0])
+            .cross(dv[2] - dv[0])
+            .normalize_or_zero()
+            .as_vec3(),
+        Vec3::Z,
+    )
 }
 
 /// dp/du and dp/dv of a triangle (pbrt-v4's `Triangle`), or any tangent

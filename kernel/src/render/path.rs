@@ -185,7 +185,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             return false;
         };
         let ray = p.ray;
-        let sp = SurfacePoint::new_in::<V>(s.blob, &ray, &hit);
+        let sp = SurfacePoint::new_with::<V>(s.blob, &ray, &hit, &s.normals);
         match p.prev_pdf {
             None => p.l += p.beta * emitted(s.blob, &sp),
             Some(pdf) => {
