@@ -1211,24 +1211,38 @@ fn degenerate_triangles_render_finite() {
         let bytes = hand_blob(tris, nodes, &lights, camera);
         let buf = AlignedBuf::new(&bytes);
         let blob = Blob::parse(buf.as_bytes()).expect("a valid hand-built blob");
-        let out = kernel::render::render(&blob, &kernel::render::RenderOptions::default())
-            .expect("renders");
-        assert_eq!(
-            out.intersector,
-            if nodes.is_some() { "bvh" } else { "linear" }
-        );
-        assert_eq!(out.stats.nonfinite_samples, 0);
-        assert!(out
-            .image
-            .pixels
-            .iter()
-            .flatten()
-            .all(|v| v.is_finite() && *v >= 0.0));
-        assert!(
-            out.image.pixels.iter().any(|p| p[0] > 0.0),
-            "something is lit"
-        );
+        // With the blob's own intersector, and as the renderer picks (the
+        // BVH blob without its tree where the CPU has the lanes for it).
+        for own in [true, false] {
+            let opts = kernel::render::RenderOptions {
+                blob_intersector: own,
+                ..Default::default()
+            };
+            let out = kernel::render::render(&blob, &opts).expect("renders");
+            let names: &[&str] = match (nodes.is_some(), own) {
+                (false, _) => &["linear"],
+                (true, true) => &["bvh"],
+                (true, false) => &["bvh", "flat"],
+            };
+            assert!(names.contains(&out.intersector), "{}", out.intersector);
+            assert_finite_render(&out);
+        }
     }
+}
+
+/// No non-finite or negative pixel, and something lit.
+fn assert_finite_render(out: &kernel::render::RenderOutput) {
+    assert_eq!(out.stats.nonfinite_samples, 0);
+    assert!(out
+        .image
+        .pixels
+        .iter()
+        .flatten()
+        .all(|v| v.is_finite() && *v >= 0.0));
+    assert!(
+        out.image.pixels.iter().any(|p| p[0] > 0.0),
+        "something is lit"
+    );
 }
 
 // ---------------------------------------------------------------------------

@@ -12,17 +12,21 @@
 //!   shadow rays.
 //! - [`bvh4`]: traversal of the 4-wide BVH with SIMD child-box tests
 //!   (SSE4.1 or AVX2 when the CPU has them, scalar otherwise), the same hits.
+//! - [`flat`]: scenes of a few triangles without a tree, every triangle
+//!   tested sixteen at a time in SIMD lanes, the same hits.
 //!
 //! All ray arithmetic is `f32`, as the blob stores it; error bounds follow
 //! pbrt-v4's `gamma(n)` analysis.
 
 pub mod accel;
 pub mod bvh4;
+pub mod flat;
 pub mod spawn;
 pub mod triangle;
 
 pub use accel::{Accel, BvhIntersector, Coherent, Hit, Intersector, LinearIntersector, OneAtATime};
 pub use bvh4::{Bvh4Intersector, Bvh4QIntersector, Bvh8QIntersector, Simd};
+pub use flat::{FlatIntersector, FlatLanes, FLAT_UPTO};
 pub use spawn::{offset_ray_origin, spawn_ray, spawn_ray_to, spawn_ray_to_point, SHADOW_EPSILON};
 pub use triangle::{hit_point, intersect_sheared, intersect_triangle, ShearedRay, TriHit};
 

@@ -92,6 +92,12 @@ struct Cli {
     /// image is the same bit for bit).
     #[arg(long)]
     scalar_diffuse: bool,
+    /// Trace with the blob's own intersector (its BVH) even on scenes of at
+    /// most 64 triangles, which are otherwise traced without their tree,
+    /// every triangle tested in SIMD lanes (for timing; the image is the
+    /// same bit for bit).
+    #[arg(long)]
+    blob_intersector: bool,
 }
 
 fn variant_name(s: &str) -> Result<kernel::variant::VariantId, String> {
@@ -155,6 +161,12 @@ enum Command {
         /// same way, as camera rays). Same hits, for timing.
         #[arg(long, conflicts_with = "one_at_a_time")]
         coherent: bool,
+        /// Trace with the blob's own intersector (its BVH) even where the
+        /// renderer would not (scenes of at most 64 triangles are traced
+        /// without their tree, every triangle tested in SIMD lanes). Same
+        /// hits, for timing.
+        #[arg(long)]
+        blob_intersector: bool,
     },
     /// Render at increasing samples per pixel and measure the error against
     /// a reference: a CSV of time and error per level, and a log-log plot.
@@ -189,6 +201,7 @@ struct TraceArgs<'a> {
     quiet: bool,
     one_at_a_time: bool,
     coherent: bool,
+    blob_intersector: bool,
 }
 
 fn trace(a: &TraceArgs) -> ExitCode {
@@ -228,7 +241,11 @@ fn trace(a: &TraceArgs) -> ExitCode {
     };
     first.validate = start.elapsed();
     let start = Instant::now();
-    let accel = kernel::geometry::Accel::new(&blob);
+    let accel = if a.blob_intersector {
+        kernel::geometry::Accel::new(&blob)
+    } else {
+        kernel::geometry::Accel::for_render(&blob)
+    };
     if let Some(ray) = rays.first() {
         std::hint::black_box(kernel::trace::trace_one(&accel, ray, query));
         first.first_ray = Some(start.elapsed());
@@ -361,6 +378,7 @@ fn render(cli: &Cli, scene: &Path, output: &Path) -> ExitCode {
         variant: cli.variant,
         one_at_a_time: cli.one_at_a_time,
         scalar_diffuse: cli.scalar_diffuse,
+        blob_intersector: cli.blob_intersector,
     };
     let out = match kernel::render::render(&blob, &opts) {
         Ok(o) => o,
@@ -463,6 +481,7 @@ fn main() -> ExitCode {
                 quiet,
                 one_at_a_time,
                 coherent,
+                blob_intersector,
             }),
             _,
             _,
@@ -475,6 +494,7 @@ fn main() -> ExitCode {
             quiet: *quiet,
             one_at_a_time: *one_at_a_time,
             coherent: *coherent,
+            blob_intersector: *blob_intersector,
         }),
         (Some(Command::Converge(args)), _, _) => match kernel::converge::run(args) {
             Ok(()) => ExitCode::SUCCESS,

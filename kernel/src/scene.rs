@@ -32,7 +32,7 @@ impl<'a> Scene<'a> {
     pub fn new(blob: &'a Blob<'a>) -> Result<Scene<'a>, MaterialError> {
         Ok(Scene {
             blob,
-            accel: Accel::new(blob),
+            accel: Accel::for_render(blob),
             materials: Materials::new(blob)?,
             lights: Lights::new(blob),
             camera: PinholeCamera::new(&blob.manifest.camera),

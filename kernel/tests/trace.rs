@@ -161,11 +161,13 @@ fn out_matches_the_triangles_aimed_at() {
     let rays: Vec<[f32; 6]> = cases.iter().map(|c| c.0).collect();
     let rays = rays_file(dir.path(), "rays.bin", &rays);
     let expected_hits = cases.iter().filter(|c| c.1 != MISS).count() as u64;
-    for bvh in [false, true] {
+    // The blob's own intersector, and (for the BVH blob) what the
+    // renderer traces with: without the tree where the CPU has the lanes.
+    for (bvh, own) in [(false, false), (true, true), (true, false)] {
         let scene = blob(dir.path(), bvh);
         for threads in ["1", "2"] {
-            let hits = dir.path().join(format!("hits-{bvh}-{threads}.bin"));
-            let o = kernel(&[
+            let hits = dir.path().join(format!("hits-{bvh}-{own}-{threads}.bin"));
+            let mut args = vec![
                 "trace",
                 s(&scene),
                 "--rays",
@@ -174,7 +176,11 @@ fn out_matches_the_triangles_aimed_at() {
                 threads,
                 "--out",
                 s(&hits),
-            ]);
+            ];
+            if own {
+                args.push("--blob-intersector");
+            }
+            let o = kernel(&args);
             assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
             let (n, h, secs, rate) = json(&o);
             assert_eq!((n, h), (cases.len() as u64, expected_hits));
@@ -196,9 +202,15 @@ fn out_matches_the_triangles_aimed_at() {
             }
             // The timing line names the intersector and the time to the first hit.
             let e = stderr(&o);
-            let name = if bvh { "bvh" } else { "linear" };
+            let names: &[&str] = match (bvh, own) {
+                (false, _) => &["linear"],
+                (true, true) => &["bvh"],
+                (true, false) => &["bvh", "flat"],
+            };
             assert!(
-                e.starts_with(&format!("kernel trace: {name} closest-hit")),
+                names
+                    .iter()
+                    .any(|n| e.starts_with(&format!("kernel trace: {n} closest-hit"))),
                 "{e}"
             );
             assert!(e.contains("validate") && e.contains("first ray"), "{e}");

@@ -11,6 +11,7 @@
 //! linear); the renderers are generic over [`Intersector`].
 
 use super::bvh4::{Bvh4Intersector, Bvh4QIntersector, Bvh8QIntersector};
+use super::flat::{FlatIntersector, FlatLanes, FLAT_UPTO};
 use super::triangle::{intersect_sheared, ShearedRay, TriHit};
 use super::{gamma, Ray};
 use formats::{BvhNode, TriInfo, Triangle};
@@ -341,10 +342,12 @@ impl Intersector for BvhIntersector<'_> {
     }
 }
 
-/// The intersector a blob asks for.
-#[derive(Clone, Copy, Debug)]
+/// The intersector a blob asks for ([`Accel::new`]), or the fastest one
+/// that gives the same answers ([`Accel::for_render`]).
+#[derive(Clone, Debug)]
 pub enum Accel<'a> {
     Linear(LinearIntersector<'a>),
+    Flat(FlatIntersector<'a>),
     Bvh(BvhIntersector<'a>),
     Bvh4(Bvh4Intersector<'a>),
     Bvh4Q(Bvh4QIntersector<'a>),
@@ -381,10 +384,32 @@ impl<'a> Accel<'a> {
         }
     }
 
-    /// `linear`, `bvh`, `bvh4` or `bvh4q`.
+    /// What the renderers and `kernel trace` use: [`Accel::new`], except
+    /// that a blob with a BVH over at most [`FLAT_UPTO`] triangles is
+    /// traced without it by [`FlatIntersector`] on CPUs with AVX2 (the
+    /// same answers, faster there). A `linear` blob keeps the linear
+    /// intersector: it is the reference the others are checked against.
+    pub fn for_render(blob: &formats::Blob<'a>) -> Accel<'a> {
+        let accel = Accel::new(blob);
+        if matches!(accel, Accel::Linear(_)) || blob.triangles.len() > FLAT_UPTO {
+            return accel;
+        }
+        match FlatLanes::detect()
+            .and_then(|l| FlatIntersector::new(blob.triangles, blob.tri_info, l))
+        {
+            Some(f) => Accel::Flat(match accel {
+                Accel::Bvh8Q(b) => f.with_coherent(b),
+                _ => f,
+            }),
+            None => accel,
+        }
+    }
+
+    /// `linear`, `flat`, `bvh`, `bvh4`, `bvh4q` or `bvh8q`.
     pub fn name(&self) -> &'static str {
         match self {
             Accel::Linear(_) => "linear",
+            Accel::Flat(_) => "flat",
             Accel::Bvh(_) => "bvh",
             Accel::Bvh4(_) => "bvh4",
             Accel::Bvh4Q(_) => "bvh4q",
@@ -397,6 +422,7 @@ impl Intersector for Accel<'_> {
     fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         match self {
             Accel::Linear(i) => i.closest_hit(ray, t_max),
+            Accel::Flat(i) => i.closest_hit(ray, t_max),
             Accel::Bvh(i) => i.closest_hit(ray, t_max),
             Accel::Bvh4(i) => i.closest_hit(ray, t_max),
             Accel::Bvh4Q(i) => i.closest_hit(ray, t_max),
@@ -407,6 +433,7 @@ impl Intersector for Accel<'_> {
     fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
         match self {
             Accel::Linear(i) => i.any_hit(ray, t_max),
+            Accel::Flat(i) => i.any_hit(ray, t_max),
             Accel::Bvh(i) => i.any_hit(ray, t_max),
             Accel::Bvh4(i) => i.any_hit(ray, t_max),
             Accel::Bvh4Q(i) => i.any_hit(ray, t_max),
@@ -417,6 +444,7 @@ impl Intersector for Accel<'_> {
     fn closest_hits(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
         match self {
             Accel::Linear(i) => i.closest_hits(rays, out),
+            Accel::Flat(i) => i.closest_hits(rays, out),
             Accel::Bvh(i) => i.closest_hits(rays, out),
             Accel::Bvh4(i) => i.closest_hits(rays, out),
             Accel::Bvh4Q(i) => i.closest_hits(rays, out),
@@ -427,6 +455,7 @@ impl Intersector for Accel<'_> {
     fn any_hits(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
         match self {
             Accel::Linear(i) => i.any_hits(rays, out),
+            Accel::Flat(i) => i.any_hits(rays, out),
             Accel::Bvh(i) => i.any_hits(rays, out),
             Accel::Bvh4(i) => i.any_hits(rays, out),
             Accel::Bvh4Q(i) => i.any_hits(rays, out),
@@ -437,6 +466,7 @@ impl Intersector for Accel<'_> {
     fn closest_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
         match self {
             Accel::Linear(i) => i.closest_hits_coherent(rays, out),
+            Accel::Flat(i) => i.closest_hits_coherent(rays, out),
             Accel::Bvh(i) => i.closest_hits_coherent(rays, out),
             Accel::Bvh4(i) => i.closest_hits_coherent(rays, out),
             Accel::Bvh4Q(i) => i.closest_hits_coherent(rays, out),
@@ -447,6 +477,7 @@ impl Intersector for Accel<'_> {
     fn any_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
         match self {
             Accel::Linear(i) => i.any_hits_coherent(rays, out),
+            Accel::Flat(i) => i.any_hits_coherent(rays, out),
             Accel::Bvh(i) => i.any_hits_coherent(rays, out),
             Accel::Bvh4(i) => i.any_hits_coherent(rays, out),
             Accel::Bvh4Q(i) => i.any_hits_coherent(rays, out),

@@ -75,6 +75,13 @@ impl ShearedRay {
         (self.k, self.sx, self.sy, self.sz)
     }
 
+    /// The ray's origin (unpermuted), for the flat intersector's lanes.
+    #[inline(always)]
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    pub(crate) fn origin(&self) -> [f32; 3] {
+        self.o
+    }
+
     /// `p - o`, permuted.
     #[inline(always)]
     fn local(&self, p: Vec3) -> Vec3 {
@@ -152,7 +159,7 @@ pub fn intersect_sheared(
     // Degenerate triangles are never hit. Tested only here, once the edge
     // functions have accepted the ray (most tests end above, and this is
     // the costliest rejection), with the same outcome as testing first.
-    if (p2 - p0).cross(p1 - p0).length_squared() == 0.0 {
+    if is_degenerate(p0, p1, p2) {
         return None;
     }
     // |z| before it is scaled to units of t, for the shear error below.
@@ -215,6 +222,13 @@ pub fn intersect_sheared(
         return None;
     }
     Some(TriHit { t, b })
+}
+
+/// Whether the watertight test never hits the triangle `(p0, p1, p2)`
+/// because it has no area (in `f32`).
+#[inline(always)]
+pub fn is_degenerate(p0: Vec3, p1: Vec3, p2: Vec3) -> bool {
+    (p2 - p0).cross(p1 - p0).length_squared() == 0.0
 }
 
 /// The hit point from barycentrics, with a conservative per-axis bound on

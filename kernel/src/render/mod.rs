@@ -44,6 +44,10 @@ pub struct RenderOptions {
     /// rays one at a time instead of eight at once in AVX2 lanes (same
     /// image; for tests and timing).
     pub scalar_diffuse: bool,
+    /// Trace with the blob's own intersector (its BVH) even on scenes the
+    /// renderer would trace without it ([`crate::geometry::Accel::for_render`];
+    /// same image; for tests and timing).
+    pub blob_intersector: bool,
 }
 
 /// Counts of one render.
@@ -135,7 +139,10 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
             direct_only,
         } => path::PathConfig::pathtracing(opts.spp.unwrap_or(samples_per_pixel), direct_only),
     };
-    let scene = Scene::new(blob)?;
+    let mut scene = Scene::new(blob)?;
+    if opts.blob_intersector {
+        scene.accel = crate::geometry::Accel::new(blob);
+    }
     let variant = match opts.variant {
         Some(v) if v.handles().contains(blob.features) => v,
         Some(v) => {
@@ -459,9 +466,24 @@ mod tests {
         let c = render_bytes(&linear, &two).unwrap();
         assert_eq!(a.image, c.image, "image depends on the thread count");
         assert_eq!(a.stats, c.stats);
-        let d = render_bytes(&bvh, &two).unwrap();
+        let d = render_bytes(
+            &bvh,
+            &RenderOptions {
+                blob_intersector: true,
+                ..two.clone()
+            },
+        )
+        .unwrap();
         assert_eq!(d.intersector, "bvh");
         assert_eq!(a.image, d.image, "bvh and linear disagree");
+        // Without the tree (where the CPU has the lanes for it).
+        let f = render_bytes(&bvh, &two).unwrap();
+        assert!(
+            ["bvh", "flat"].contains(&f.intersector),
+            "{}",
+            f.intersector
+        );
+        assert_eq!(a.image, f.image, "{} and linear disagree", f.intersector);
         // Another seed changes the area light samples only.
         let e = render_bytes(
             &linear,
