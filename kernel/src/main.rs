@@ -93,7 +93,7 @@ struct Cli {
     #[arg(long)]
     scalar_diffuse: bool,
     /// Trace with the blob's own intersector (its BVH) even on scenes of at
-    /// most 64 triangles, which are otherwise traced without their tree,
+    /// most 32 triangles, which are otherwise traced without their tree,
     /// every triangle tested in SIMD lanes (for timing; the image is the
     /// same bit for bit).
     #[arg(long)]
@@ -162,7 +162,7 @@ enum Command {
         #[arg(long, conflicts_with = "one_at_a_time")]
         coherent: bool,
         /// Trace with the blob's own intersector (its BVH) even where the
-        /// renderer would not (scenes of at most 64 triangles are traced
+        /// renderer would not (scenes of at most 32 triangles are traced
         /// without their tree, every triangle tested in SIMD lanes). Same
         /// hits, for timing.
         #[arg(long)]

@@ -42,7 +42,7 @@ use std::mem::MaybeUninit;
 /// Scenes of at most this many triangles are traced by
 /// [`FlatIntersector`] (where it is faster than the BVH: see
 /// docs/performance.md, "Tiny scenes without a tree").
-pub const FLAT_UPTO: usize = 64;
+pub const FLAT_UPTO: usize = 32;
 
 /// Triangles per block: the lanes of an AVX-512 register.
 const W: usize = 16;
@@ -821,7 +821,9 @@ mod tests {
     fn answers_equal_the_linear_intersector() {
         let mut rng = Rng::new(5, 9);
         for lanes in levels() {
-            for n in [1, 2, 7, 8, 9, 15, 16, 17, 31, 32, 33, 64] {
+            let more = soup(&mut rng, FLAT_UPTO + 1, 1.0);
+            assert!(FlatIntersector::new(&more, &[], lanes).is_none());
+            for n in [1, 2, 7, 8, 9, 15, 16, 17, 31, 32] {
                 for scale in [1e-25f32, 1e-4, 1.0, 3e3, 1e25] {
                     let tris = soup(&mut rng, n, scale);
                     let order: Vec<TriInfo> = (0..n)
