@@ -28,7 +28,7 @@ for i in $(seq "$runs"); do
   ./target/release/examples/tobj_load "$work/grid1m.obj" | sed 's/.* in \([0-9.]*\) ms/tobj tobj \1/' >> "$log"
   for variant in bvh linear; do
     s=$(date +%s.%N)
-    ./target/release/scenec "$work/grid1m-$variant.xml" -o "$work/grid1m-$variant.bin" --timings 2>&1 \
+    ./target/release/scenec "$work/grid1m-$variant.xml" -o "$work/grid1m-$variant.bin" --timings --force 2>&1 \
       | awk -v v="$variant" '/^  [a-z]+ +[0-9.]+ ms/ {print v, $1, $2}' >> "$log"
     e=$(date +%s.%N)
     echo "$variant wall $(echo "($e - $s) * 1000" | bc)" >> "$log"
