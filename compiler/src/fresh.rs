@@ -1,7 +1,8 @@
 //! Compile once: the content hash of a scene's inputs, and the check that
 //! a blob on disk is up to date with them.
 //!
-//! The hash covers the compiler version, the XML bytes, and the path
+//! The hash covers the compiler version and build (a hash of its
+//! sources, [`crate::SOURCE_HASH`]), the XML bytes, and the path
 //! (relative to the scene's folder) and blake3 hash of every file the
 //! scene read. A blob's manifest lists those files with their size and
 //! modification time as they were when read ([`formats::InputFile`]), so
@@ -15,13 +16,21 @@ use crate::assets::stat;
 use formats::{Blob, InputFile};
 use std::path::Path;
 
-/// The content hash of a scene: compiler version, options
+/// The content hash of a scene: compiler version and build, options
 /// ([`crate::Options::key`]), XML bytes, and every input file's path and
 /// hash (in the given order, sorted by the caller).
 pub fn content_hash(xml: &[u8], inputs: &[InputFile], options: &str) -> [u8; 32] {
+    hash_for(crate::SOURCE_HASH, xml, inputs, options)
+}
+
+/// [`content_hash`] as a compiler built from sources with hash `build`
+/// computes it.
+fn hash_for(build: &str, xml: &[u8], inputs: &[InputFile], options: &str) -> [u8; 32] {
     let mut hasher = blake3::Hasher::new();
     hasher.update(b"kiln scenec ");
     hasher.update(crate::VERSION.as_bytes());
+    hasher.update(b" ");
+    hasher.update(build.as_bytes());
     hasher.update(&(options.len() as u64).to_le_bytes());
     hasher.update(options.as_bytes());
     hasher.update(&(xml.len() as u64).to_le_bytes());
@@ -86,6 +95,23 @@ pub fn check(scene: &Path, blob_path: &Path, options: &crate::Options) -> Freshn
             rehashed,
         }
     } else {
-        stale("the scene, a file it reads or the options changed".into())
+        stale("the scene, a file it reads, the options or the compiler build changed".into())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Another build of the same version gives another hash, so its blobs
+    /// are compiled again; the same build, the same hash.
+    #[test]
+    fn the_build_is_part_of_the_hash() {
+        let xml = b"<scene/>";
+        let here = content_hash(xml, &[], "bvh");
+        assert_eq!(here, hash_for(crate::SOURCE_HASH, xml, &[], "bvh"));
+        assert_ne!(here, hash_for("0123456789abcdef", xml, &[], "bvh"));
+        assert_eq!(crate::SOURCE_HASH.len(), 16);
+        assert!(crate::SOURCE_HASH.bytes().all(|b| b.is_ascii_hexdigit()));
     }
 }

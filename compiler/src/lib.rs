@@ -51,6 +51,11 @@ pub(crate) fn formats_checksum(bytes: &[u8]) -> [u8; 32] {
 /// The compiler's version, part of every blob's content hash.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
+/// A hash of the sources this compiler was built from (`build.rs`), part
+/// of every blob's content hash too: a blob written by another build of
+/// the same version is compiled again, not taken as up to date.
+pub const SOURCE_HASH: &str = env!("KILN_SOURCE_HASH");
+
 /// What a successful compile produced.
 pub struct Output {
     pub blob: Vec<u8>,
