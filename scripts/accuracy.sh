@@ -90,6 +90,10 @@ converge "$work/tex-bilinear.bin" --spp 256 --reference "$work/tex-nearest-ref.e
 # --- intersectors: linear against bvh ---------------------------------------
 i=$out/intersector.csv
 converge "$work/cb-pt.bin" --max-spp 64 --reference "$ref" --csv "$i" --label "cornell bvh"
+# 32 triangles: the renderer traces the bvh blob without its tree (every
+# triangle, 16 at a time in lanes); the tree itself for comparison.
+converge "$work/cb-pt.bin" --max-spp 64 --reference "$ref" --csv "$i" --append --label "cornell bvh tree" \
+  --blob-intersector
 converge "$work/cb-linear.bin" --max-spp 64 --reference "$ref" --csv "$i" --append --label "cornell linear"
 # The tori (3842 triangles) at 40 x 32: linear tests every triangle.
 small='s/width="160" height="128"/width="40" height="32"/'
@@ -123,11 +127,13 @@ errors_equal() { # LABEL-A LABEL-B
   if [ -n "$a" ] && [ "$a" = "$b" ]; then echo "equal at every level"; else echo "NOT equal"; fi
 }
 err_cb=$(errors_equal "cornell bvh" "cornell linear")
+err_tree=$(errors_equal "cornell bvh tree" "cornell linear")
 err_cm=$(errors_equal "compound 40x32 bvh" "compound 40x32 linear")
 ratio() { # BVH-LABEL LINEAR-LABEL: linear time / bvh time at the largest level
   awk -F, -v a="$1" -v b="$2" '$2 == a { t1 = $4 } $2 == b { t2 = $4 } END { printf "%.1f", t2 / t1 }' "$i"
 }
 ratio_cb=$(ratio "cornell bvh" "cornell linear")
+ratio_tree=$(ratio "cornell bvh" "cornell bvh tree")
 ratio_cm=$(ratio "compound 40x32 bvh" "compound 40x32 linear")
 
 # --- plots --------------------------------------------------------------------
@@ -306,7 +312,8 @@ closest hits (SEMANTICS §10), so the same image. Checked here:
   (128 x 128, 16 spp) and **$same_cm** on the tori at 40 x 32 (8 spp)
   (\`cmp\` of the PFM outputs);
 - the RMSE and relMSE columns of the CSV are **$err_cb** for the Cornell box and
-  **$err_cm** for the tori.
+  **$err_cm** for the tori; for the Cornell box through its tree
+  (\`--blob-intersector\`) against linear, **$err_tree**.
 $(if [ "$same_cb$same_cm" != identicalidentical ]; then echo "
 **Not always bit for bit.** SEMANTICS §10 promises the same closest hit (ties broken
 by triangle order), so any difference means some ray got a different hit from the two
@@ -315,8 +322,11 @@ intersectors (when this was first run: one pixel of the Cornell box at 16 spp, n
 changes the error only in the last digits, but it is a bug to look at, not noise."; fi)
 
 Otherwise only the time differs: at the largest level the linear intersector
-took ${ratio_cb} x the bvh's time on the Cornell box (32 triangles, a BVH of one
-8-wide node) and ${ratio_cm} x on the tori (3842 triangles).
+took ${ratio_cb} x the bvh's time on the Cornell box and ${ratio_cm} x on the tori
+(3842 triangles). The Cornell box has 32 triangles, so the renderer traces its bvh
+blob without the tree (\`geometry::flat\`: every triangle, sixteen at a time in
+AVX-512 lanes, the same hits); through the tree itself (series "cornell bvh tree",
+\`kernel converge --blob-intersector\`) it takes ${ratio_tree} x the time without it.
 
 ![intersectors: RMSE against time](accuracy/intersector.png)
 

@@ -141,6 +141,12 @@ pub struct ConvergeArgs {
     /// No per-level lines on stderr (warnings and errors still).
     #[arg(short, long)]
     pub quiet: bool,
+
+    /// Render with the blob's own intersector (its BVH) even on scenes of
+    /// at most 32 triangles, which are otherwise traced without their tree
+    /// (the same images; for timing).
+    #[arg(long)]
+    pub blob_intersector: bool,
 }
 
 #[derive(clap::Subcommand, Debug)]
@@ -671,6 +677,7 @@ pub fn run(a: &ConvergeArgs) -> Result<(), Failure> {
         threads: a.threads.map(|n| n as usize),
         spp: Some(spp),
         progress: false,
+        blob_intersector: a.blob_intersector,
         ..RenderOptions::default()
     };
     let render = |spp: u32, seed: u64| -> Result<RenderOutput, Failure> {
