@@ -34,7 +34,7 @@
 use super::accel::{wins_tie, Hit, Intersector, LinearIntersector};
 use super::bvh4::Bvh8QIntersector;
 use super::triangle::{intersect_sheared, is_degenerate, ShearedRay, TriHit};
-use super::{gamma, Ray};
+use super::Ray;
 use formats::{TriInfo, Triangle};
 use glam::Vec3;
 use std::mem::MaybeUninit;
@@ -82,7 +82,7 @@ pub enum FlatLanes {
 
 impl FlatLanes {
     /// The level [`Accel::for_render`](super::Accel::for_render) uses:
-    /// AVX-512 if this CPU has it (with AVX2 alone the BVH is as fast).
+    /// AVX-512 if this CPU has it (with AVX2 alone the BVH is faster).
     pub fn detect() -> Option<FlatLanes> {
         Some(FlatLanes::Avx512).filter(|l| l.is_available())
     }
@@ -121,6 +121,7 @@ pub struct FlatIntersector<'a> {
     coherent: Option<Bvh8QIntersector<'a>>,
 }
 
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 impl<'a> FlatIntersector<'a> {
     /// Over `triangles` (at most [`FLAT_UPTO`]) with ties broken by
     /// `order` (as [`LinearIntersector::order`]), with `lanes` if this CPU
@@ -316,6 +317,7 @@ impl<'a> FlatIntersector<'a> {
 /// The parts of a [`ShearedRay`] the lanes read: the permuted origin, the
 /// permutation and the shear.
 #[derive(Clone, Copy, Debug)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 struct LaneRay {
     o: [f32; 3],
     k: [usize; 3],
@@ -324,6 +326,7 @@ struct LaneRay {
     sz: f32,
 }
 
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 impl LaneRay {
     #[inline(always)]
     fn new(s: &ShearedRay) -> LaneRay {
@@ -340,6 +343,7 @@ impl LaneRay {
 }
 
 /// The watertight test of a block's live lanes at `limit`, into `out`.
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 trait LaneTest {
     /// Writes every field of `*out` (which may be uninitialised).
     ///
@@ -352,6 +356,7 @@ trait LaneTest {
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::*;
+    use crate::geometry::gamma;
     use std::arch::x86_64::*;
     use std::ptr::addr_of_mut;
 
