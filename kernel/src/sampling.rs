@@ -166,6 +166,16 @@ pub const MIN_SPHERICAL_SAMPLE_AREA: f64 = 0.1;
 /// (pbrt-v4's `MaxSphericalSampleArea`); area sampling is used.
 pub const MAX_SPHERICAL_SAMPLE_AREA: f64 = 6.22;
 
+/// The two tangents of [`SphericalTriangle::for_sampling_from`]'s range
+/// test, `tan(MIN / 2)` and `tan(pi - MAX / 2)`: one definition, so that
+/// its lane version (`lights::lanes`) compares against the same values.
+#[inline(always)]
+pub fn spherical_range_tans() -> (f64, f64) {
+    let half_min = 0.5 * MIN_SPHERICAL_SAMPLE_AREA;
+    let half_max = 0.5 * MAX_SPHERICAL_SAMPLE_AREA;
+    (half_min.tan(), (std::f64::consts::PI - half_max).tan())
+}
+
 /// Triangle `v` as seen from `p`: the unit directions to its vertices and
 /// the solid angle it subtends (Van Oosterom and Strackee 1983:
 /// `tan(omega / 2) = |a . (b x c)| / (1 + a.b + b.c + c.a)`, accurate for
@@ -260,13 +270,12 @@ impl SphericalTriangle {
         let (la, lb, lc) = (a.length(), b.length(), c.length());
         let num = a.dot(b.cross(c)).abs();
         let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-        let half_min = 0.5 * MIN_SPHERICAL_SAMPLE_AREA;
-        let half_max = 0.5 * MAX_SPHERICAL_SAMPLE_AREA;
+        let (tan_min, tan_max) = spherical_range_tans();
         // atan2(num, den) >= half_min (< pi/2): true for den <= 0.
-        let above_min = den <= 0.0 || num >= half_min.tan() * den;
+        let above_min = den <= 0.0 || num >= tan_min * den;
         // atan2(num, den) <= half_max (> pi/2): true for den >= 0, else
         // pi - atan(num / -den) <= half_max.
-        let below_max = den >= 0.0 || num >= (std::f64::consts::PI - half_max).tan() * -den;
+        let below_max = den >= 0.0 || num >= tan_max * -den;
         if !(above_min && below_max && num.is_finite() && den.is_finite()) {
             return None;
         }

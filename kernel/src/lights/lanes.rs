@@ -7,9 +7,12 @@
 //! point and its error bound, the direction and distance, the densities,
 //! the incident term, the shadow ray with both ends offset, the BSDF
 //! value, the MIS weight and the contribution) runs in lanes over all the
-//! round's area-light samples. The choice of triangle and point stays
-//! per sample ([`Pending::queue`], scalar: a CDF search and, for a close emitter,
-//! the spherical construction), in the order the samples are drawn.
+//! round's area-light samples. The choice of triangle stays per sample
+//! ([`Pending::queue`], scalar: a CDF search, in the order the samples are
+//! drawn); the choice between solid angle and area runs in `f64` lanes
+//! (`choose`), and the point is then drawn one sample at a time (the
+//! spherical construction for the few close emitters, by area for the
+//! rest).
 //!
 //! Every lane does the scalar code's operations in the same order (`f32`
 //! and `f64` lane arithmetic is IEEE like the scalar one; the one-ulp
@@ -18,10 +21,14 @@
 
 use super::{Lights, SHADOW_EPSILON};
 use crate::geometry::{gamma, Ray};
-use crate::sampling::{sample_cdf, sample_uniform_triangle, SphericalTriangle};
+use crate::sampling::{
+    sample_cdf, sample_uniform_triangle, spherical_range_tans, SphericalTriangle,
+    MIN_SPHERICAL_SAMPLE_AREA,
+};
 use crate::shading::{Lobe, SurfacePoint};
 use crate::simd8::*;
 use formats::Light;
+use glam::DVec3;
 use glam::Vec3;
 use std::arch::x86_64::*;
 use std::f32::consts::FRAC_1_PI;
@@ -56,15 +63,28 @@ struct Chunk {
     radiance: [[f32; W]; 3],
     att: [[f32; W]; 3],
     light_area: [f32; W],
-    /// The chosen point: the triangle's probability, the barycentrics, and
-    /// the solid angle it was drawn in (NaN when drawn by area).
+    /// The chosen triangle: its probability, its index in
+    /// `Lights::emitters`, what the choice between solid angle and area
+    /// reads of it (`TriangleSetup` and the cross product of its edges),
+    /// and the two numbers that pick the point on it ([`choose`]).
     p_tri: [f32; W],
+    emitter: [u32; W],
+    centroid: [[f64; W]; 3],
+    max_edge2: [f64; W],
+    cross: [[f64; W]; 3],
+    u: [[f32; W]; 2],
+    /// All ones where the contribution is weighted against BSDF sampling.
+    mis: [f32; W],
+}
+
+/// The points [`choose`] picks on a chunk's triangles: barycentrics, the
+/// solid angle drawn in (NaN when drawn by area), all ones where drawn by
+/// solid angle, and the lanes that have a point (bit `i`).
+struct Chosen {
     bary: [[f32; W]; 3],
     omega: [f64; W],
-    /// All ones where drawn by solid angle, and where the contribution is
-    /// weighted against BSDF sampling.
     sph: [f32; W],
-    mis: [f32; W],
+    alive: u32,
 }
 
 /// A shading point as its light samples need it.
@@ -88,9 +108,11 @@ impl Pending {
     }
 
     /// The first half of an area-light sample of light `li` at `at` with
-    /// numbers `u`, as [`super::sample`] does it: the triangle by the CDF,
-    /// then the point by solid angle or by area; queued for entry `slot`.
-    /// `false` (nothing queued) when the scalar code would give no sample.
+    /// numbers `u`, as [`super::sample`] does it: the triangle by the CDF
+    /// (the point on it is drawn in [`finish`]); queued for entry `slot`.
+    /// `false` (nothing queued) when the scalar code would give no sample
+    /// for want of a triangle; a sample whose point cannot be drawn is
+    /// queued and left dead by [`finish`].
     #[inline]
     pub fn queue(&mut self, lights: &Lights, li: usize, at: &At, u: [f32; 3], slot: u32) -> bool {
         let Some(&Light::Area {
@@ -120,14 +142,6 @@ impl Pending {
             return false;
         }
         let sp = at.sp;
-        let sph = SphericalTriangle::for_sampling_from(g.dv, &g.setup, g.cross, sp.p.as_dvec3());
-        let (bary, omega) = match sph {
-            Some(sph) => match sph.sample([u[1], u[2]]) {
-                Some(b) => (b, sph.omega),
-                None => return false,
-            },
-            None => (sample_uniform_triangle([u[1], u[2]]), f64::NAN),
-        };
         let (chunk, lane) = (self.len / W, self.len % W);
         if chunk == self.chunks.len() {
             self.chunks.push(Chunk::default());
@@ -147,13 +161,16 @@ impl Pending {
             c.n_light[a][lane] = g.n[a];
             c.radiance[a][lane] = radiance[a];
             c.att[a][lane] = attenuation[a];
-            c.bary[a][lane] = bary[a];
+            c.centroid[a][lane] = g.setup.centroid[a];
+            c.cross[a][lane] = g.cross[a];
         }
+        c.max_edge2[lane] = g.setup.max_edge2;
+        c.emitter[lane] = first + k as u32;
+        c.u[0][lane] = u[1];
+        c.u[1][lane] = u[2];
         c.area[lane] = g.area;
         c.light_area[lane] = light_area;
         c.p_tri[lane] = p_tri;
-        c.omega[lane] = omega;
-        c.sph[lane] = if omega.is_nan() { 0.0 } else { ONES };
         c.mis[lane] = if at.mis { ONES } else { 0.0 };
         true
     }
@@ -170,6 +187,7 @@ impl Pending {
 #[target_feature(enable = "avx2")]
 pub unsafe fn finish(
     pending: &Pending,
+    lights: &Lights,
     rays: &mut [(Ray, f32)],
     contrib: &mut [Vec3],
     live: &mut [bool],
@@ -182,14 +200,138 @@ pub unsafe fn finish(
         .take(pending.len.div_ceil(W))
     {
         let lanes = (pending.len - k * W).min(W);
-        guarded += finish_chunk(chunk, lanes, rays, contrib, live);
+        let chosen = choose(chunk, lanes, lights);
+        guarded += finish_chunk(chunk, &chosen, lanes, rays, contrib, live);
     }
     guarded
+}
+
+/// The point on each lane's triangle, as the scalar code picks it
+/// ([`super::sample`]): by solid angle where
+/// [`SphericalTriangle::for_sampling_from`] says so, else by area. That
+/// decision (the small-triangle estimate, then the range test on
+/// Van Oosterom and Strackee's numerator and denominator) runs in `f64`
+/// lanes with the scalar operations in the same order; the few triangles
+/// it sends to solid angle are built and sampled one at a time, the others
+/// sampled by area.
+#[target_feature(enable = "avx2")]
+unsafe fn choose(ch: &Chunk, lanes: usize, lights: &Lights) -> Chosen {
+    let mut spherical = 0u32;
+    for h in 0..2 {
+        spherical |= (solid_angle_half(ch, h) as u32) << (4 * h);
+    }
+    let mut c = Chosen {
+        bary: [[0.0; W]; 3],
+        omega: [f64::NAN; W],
+        sph: [0.0; W],
+        alive: 0,
+    };
+    for i in 0..lanes {
+        let u = [ch.u[0][i], ch.u[1][i]];
+        let by_solid_angle = if spherical >> i & 1 != 0 {
+            let g = &lights.emitters[ch.emitter[i] as usize];
+            let p = DVec3::new(ch.p[0][i] as f64, ch.p[1][i] as f64, ch.p[2][i] as f64);
+            let s = SphericalTriangle::new(g.dv, p);
+            (s.omega > 0.0).then_some(s)
+        } else {
+            None
+        };
+        let bary = match by_solid_angle {
+            Some(s) => match s.sample(u) {
+                Some(b) => {
+                    c.omega[i] = s.omega;
+                    c.sph[i] = ONES;
+                    b
+                }
+                None => continue,
+            },
+            None => sample_uniform_triangle(u),
+        };
+        for (lane, b) in c.bary.iter_mut().zip(bary) {
+            lane[i] = b;
+        }
+        c.alive |= 1 << i;
+    }
+    c
+}
+
+/// Lanes `4 h .. 4 h + 4`: where [`SphericalTriangle::for_sampling_from`]
+/// gets as far as building the spherical triangle (bit `i` for lane
+/// `4 h + i`), with its operations in the same order.
+#[inline(always)]
+unsafe fn solid_angle_half(ch: &Chunk, h: usize) -> i32 {
+    let ld = |a: &[f64; W]| _mm256_loadu_pd(a.as_ptr().add(4 * h));
+    let ldf = |a: &[f32; W]| _mm256_cvtps_pd(_mm_loadu_ps(a.as_ptr().add(4 * h)));
+    let (add, sub, mul) = (
+        |a, b| _mm256_add_pd(a, b),
+        |a, b| _mm256_sub_pd(a, b),
+        |a, b| _mm256_mul_pd(a, b),
+    );
+    let dot = |a: [__m256d; 3], b: [__m256d; 3]| {
+        add(add(mul(a[0], b[0]), mul(a[1], b[1])), mul(a[2], b[2]))
+    };
+    let abs = |v| _mm256_andnot_pd(_mm256_set1_pd(-0.0), v);
+    let p = [ldf(&ch.p[0]), ldf(&ch.p[1]), ldf(&ch.p[2])];
+    let centroid = [
+        ld(&ch.centroid[0]),
+        ld(&ch.centroid[1]),
+        ld(&ch.centroid[2]),
+    ];
+    let cross = [ld(&ch.cross[0]), ld(&ch.cross[1]), ld(&ch.cross[2])];
+    let to = [0, 1, 2].map(|a| sub(centroid[a], p[a]));
+    let d2 = dot(to, to);
+    let small = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(_mm256_set1_pd(4.0), ld(&ch.max_edge2)), d2);
+    let estimate = _mm256_div_pd(
+        mul(_mm256_set1_pd(0.5), abs(dot(cross, to))),
+        mul(d2, _mm256_sqrt_pd(d2)),
+    );
+    let by_area = _mm256_and_pd(
+        small,
+        _mm256_cmp_pd::<_CMP_LT_OQ>(estimate, _mm256_set1_pd(0.25 * MIN_SPHERICAL_SAMPLE_AREA)),
+    );
+    let vert = |j: usize| [0, 1, 2].map(|a| sub(ldf(&ch.v[j][a]), p[a]));
+    let (a, b, c) = (vert(0), vert(1), vert(2));
+    let (la, lb, lc) = (
+        _mm256_sqrt_pd(dot(a, a)),
+        _mm256_sqrt_pd(dot(b, b)),
+        _mm256_sqrt_pd(dot(c, c)),
+    );
+    let bxc = [
+        sub(mul(b[1], c[2]), mul(c[1], b[2])),
+        sub(mul(b[2], c[0]), mul(c[2], b[0])),
+        sub(mul(b[0], c[1]), mul(c[0], b[1])),
+    ];
+    let num = abs(dot(a, bxc));
+    let den = add(
+        add(
+            add(mul(mul(la, lb), lc), mul(dot(a, b), lc)),
+            mul(dot(a, c), lb),
+        ),
+        mul(dot(b, c), la),
+    );
+    let (tan_min, tan_max) = spherical_range_tans();
+    let zero = _mm256_setzero_pd();
+    let above_min = _mm256_or_pd(
+        _mm256_cmp_pd::<_CMP_LE_OQ>(den, zero),
+        _mm256_cmp_pd::<_CMP_GE_OQ>(num, mul(_mm256_set1_pd(tan_min), den)),
+    );
+    let below_max = _mm256_or_pd(
+        _mm256_cmp_pd::<_CMP_GE_OQ>(den, zero),
+        _mm256_cmp_pd::<_CMP_GE_OQ>(num, mul(_mm256_set1_pd(tan_max), sub(zero, den))),
+    );
+    let inf = _mm256_set1_pd(f64::INFINITY);
+    let finite = _mm256_and_pd(
+        _mm256_cmp_pd::<_CMP_LT_OQ>(abs(num), inf),
+        _mm256_cmp_pd::<_CMP_LT_OQ>(abs(den), inf),
+    );
+    let in_range = _mm256_and_pd(_mm256_and_pd(above_min, below_max), finite);
+    _mm256_movemask_pd(_mm256_andnot_pd(by_area, in_range))
 }
 
 #[target_feature(enable = "avx2")]
 unsafe fn finish_chunk(
     ch: &Chunk,
+    chosen: &Chosen,
     lanes: usize,
     rays: &mut [(Ray, f32)],
     contrib: &mut [Vec3],
@@ -199,7 +341,7 @@ unsafe fn finish_chunk(
     let (albedo, n) = (V3::load(&ch.albedo), V3::load(&ch.n));
     let (v0, v1, v2) = (V3::load(&ch.v[0]), V3::load(&ch.v[1]), V3::load(&ch.v[2]));
     let n_light = V3::load(&ch.n_light);
-    let (bary, p_tri, omega, area) = (&ch.bary, &ch.p_tri, &ch.omega, &ch.area);
+    let (bary, p_tri, omega, area) = (&chosen.bary, &ch.p_tri, &chosen.omega, &ch.area);
     let (radiance, att, light_area) = (&ch.radiance, &ch.att, &ch.light_area);
     let zero = _mm256_setzero_ps();
 
@@ -269,7 +411,7 @@ unsafe fn finish_chunk(
         mis_half(ar.1, high(la), om.1),
     );
     let mis_area = _mm256_div_ps(dsq, _mm256_mul_ps(cos_light, la));
-    let sph = load8(&ch.sph);
+    let sph = load8(&chosen.sph);
     let light_pdf = _mm256_blendv_ps(mis_area, mis_sa, sph);
     let has_light_pdf = and(
         and(finite(light_pdf), gt(light_pdf, zero)),
@@ -302,8 +444,8 @@ unsafe fn finish_chunk(
     ok = and(ok, not(or(all_le0, inc_zero)));
     let cvec = f.max0().mul(incident);
     let c_finite = cvec.finite();
-    let guard = _mm256_movemask_ps(and(ok, not(c_finite))) as u32;
-    let ok = _mm256_movemask_ps(and(ok, c_finite)) as u32;
+    let guard = _mm256_movemask_ps(and(ok, not(c_finite))) as u32 & chosen.alive;
+    let ok = _mm256_movemask_ps(and(ok, c_finite)) as u32 & chosen.alive;
 
     let t_max = 1.0 - SHADOW_EPSILON;
     let (from, dir, cvec) = (from.lanes(), dir.lanes(), cvec.lanes());
@@ -360,4 +502,88 @@ unsafe fn power_heuristic(f: __m256, g: __m256) -> __m256 {
         _mm256_set1_ps(f32::INFINITY),
     );
     _mm256_blendv_ps(w, _mm256_set1_ps(1.0), inf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::{Rng, TriangleSetup};
+
+    /// The lanes' choice between solid angle and area is the scalar
+    /// `SphericalTriangle::for_sampling_from`'s on every lane, for points
+    /// close to and far from triangles of all shapes (a sliver, one seen
+    /// from its own plane, a degenerate one), where most of them go each
+    /// way and many fall right at the estimate's threshold.
+    #[test]
+    fn the_choice_of_solid_angle_equals_the_scalar_one() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut rng = Rng::new(21, 5);
+        let mut u = || rng.uniform() as f64;
+        let (mut spherical, mut total) = (0, 0);
+        for round in 0..4000 {
+            let mut ch = Chunk::default();
+            let mut want = 0u32;
+            for l in 0..W {
+                let size = [0.01, 1.0, 30.0][round % 3];
+                let c = DVec3::new(u(), u(), u()) * 10.0;
+                let mut v =
+                    [0; 3].map(|_| (c + (DVec3::new(u(), u(), u()) - 0.5) * size).as_vec3());
+                match l {
+                    0 => v[2] = v[1],
+                    1 => v[2] = v[0].lerp(v[1], 0.3),
+                    _ => {}
+                }
+                let dv = v.map(|x| x.as_dvec3());
+                let setup = TriangleSetup::new(dv);
+                let cross = (dv[1] - dv[0]).cross(dv[2] - dv[0]);
+                let dist = [0.001, 0.1, 1.0, 3.0, 10.0, 100.0][(l + round) % 6] * size;
+                let dir = (DVec3::new(u(), u(), u()) - 0.5).normalize_or_zero();
+                let mut p = (setup.centroid + dir * dist).as_vec3();
+                if l == 2 {
+                    // In the triangle's plane.
+                    p = (dv[0] + (dv[1] - dv[0]) * 2.0 + (dv[2] - dv[0]) * -0.5).as_vec3();
+                }
+                for a in 0..3 {
+                    ch.p[a][l] = p[a];
+                    ch.centroid[a][l] = setup.centroid[a];
+                    ch.cross[a][l] = cross[a];
+                    for (lane, vj) in ch.v.iter_mut().zip(&v) {
+                        lane[a][l] = vj[a];
+                    }
+                }
+                ch.max_edge2[l] = setup.max_edge2;
+                let scalar =
+                    SphericalTriangle::for_sampling_from(dv, &setup, cross, p.as_dvec3()).is_some();
+                want |= (scalar as u32) << l;
+            }
+            // Safety: AVX2 is checked above.
+            let got = unsafe { (solid_angle_half(&ch, 0) | solid_angle_half(&ch, 1) << 4) as u32 };
+            // The lanes stop before the solid angle itself; the scalar code
+            // then drops a triangle whose solid angle is not positive.
+            let got = (0..W).fold(0u32, |m, l| {
+                let dv = [0, 1, 2].map(|j| {
+                    DVec3::new(
+                        ch.v[j][0][l] as f64,
+                        ch.v[j][1][l] as f64,
+                        ch.v[j][2][l] as f64,
+                    )
+                });
+                let p = DVec3::new(ch.p[0][l] as f64, ch.p[1][l] as f64, ch.p[2][l] as f64);
+                let keep = got >> l & 1 != 0 && SphericalTriangle::new(dv, p).omega > 0.0;
+                m | (keep as u32) << l
+            });
+            assert_eq!(
+                got, want,
+                "round {round}: lanes {got:08b}, scalar {want:08b}"
+            );
+            spherical += want.count_ones();
+            total += W as u32;
+        }
+        assert!(
+            spherical > total / 10 && spherical < total * 9 / 10,
+            "{spherical} of {total} by solid angle"
+        );
+    }
 }

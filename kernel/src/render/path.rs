@@ -391,6 +391,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                 stats.guarded += unsafe {
                     crate::lights::lanes::finish(
                         &shadows.pending,
+                        &self.scene.lights,
                         &mut shadows.rays,
                         &mut shadows.contrib,
                         &mut shadows.live,
