@@ -141,6 +141,11 @@ pub(crate) unsafe fn gt(a: __m256, b: __m256) -> __m256 {
 }
 
 #[inline(always)]
+pub(crate) unsafe fn lt(a: __m256, b: __m256) -> __m256 {
+    _mm256_cmp_ps::<_CMP_LT_OQ>(a, b)
+}
+
+#[inline(always)]
 pub(crate) unsafe fn le(a: __m256, b: __m256) -> __m256 {
     _mm256_cmp_ps::<_CMP_LE_OQ>(a, b)
 }

@@ -112,18 +112,17 @@ pub(crate) fn wins_tie(order: &[TriInfo], a: u32, b: u32) -> bool {
     }
 }
 
-#[inline]
-fn vertices(t: &Triangle) -> (Vec3, Vec3, Vec3) {
-    (
-        Vec3::from_array(t.v[0]),
-        Vec3::from_array(t.v[1]),
-        Vec3::from_array(t.v[2]),
-    )
+/// Whether a hit at `t` on triangle `i` replaces `best` as the closest
+/// hit: it is nearer, or as near and wins the tie ([`wins_tie`]).
+#[inline(always)]
+pub(crate) fn improves(order: &[TriInfo], best: Option<Hit>, t: f32, i: u32) -> bool {
+    best.is_none_or(|b| t < b.t || (t == b.t && wins_tie(order, i, b.tri)))
 }
 
-#[inline]
-fn test(ray: &ShearedRay, t_max: f32, tri: &Triangle) -> Option<TriHit> {
-    let (a, b, c) = vertices(tri);
+/// The watertight test of a blob triangle record.
+#[inline(always)]
+pub(crate) fn intersect_record(ray: &ShearedRay, t_max: f32, tri: &Triangle) -> Option<TriHit> {
+    let [a, b, c] = tri.v.map(Vec3::from_array);
     intersect_sheared(ray, t_max, a, b, c)
 }
 
@@ -142,11 +141,9 @@ impl Intersector for LinearIntersector<'_> {
         let mut best: Option<Hit> = None;
         let mut limit = t_max;
         for (i, tri) in self.triangles.iter().enumerate() {
-            if let Some(h) = test(&sheared, limit, tri) {
+            if let Some(h) = intersect_record(&sheared, limit, tri) {
                 // Strictly closer only: an equal t keeps the lower index.
-                if best.is_none_or(|b| {
-                    h.t < b.t || (h.t == b.t && wins_tie(self.order, i as u32, b.tri))
-                }) {
+                if improves(self.order, best, h.t, i as u32) {
                     best = Some(Hit {
                         t: h.t,
                         b: h.b,
@@ -165,7 +162,7 @@ impl Intersector for LinearIntersector<'_> {
         };
         self.triangles
             .iter()
-            .any(|tri| test(&sheared, t_max, tri).is_some())
+            .any(|tri| intersect_record(&sheared, t_max, tri).is_some())
     }
 }
 
@@ -252,11 +249,8 @@ impl Intersector for BvhIntersector<'_> {
             if node.count > 0 {
                 let first = node.index as usize;
                 for i in first..first + node.count as usize {
-                    if let Some(h) = test(&sheared, limit, &self.triangles[i]) {
-                        let better = best.is_none_or(|b| {
-                            h.t < b.t || (h.t == b.t && wins_tie(self.order, i as u32, b.tri))
-                        });
-                        if better {
+                    if let Some(h) = intersect_record(&sheared, limit, &self.triangles[i]) {
+                        if improves(self.order, best, h.t, i as u32) {
                             best = Some(Hit {
                                 t: h.t,
                                 b: h.b,
@@ -320,7 +314,10 @@ impl Intersector for BvhIntersector<'_> {
                 if node.count > 0 {
                     let first = node.index as usize;
                     let tris = &self.triangles[first..first + node.count as usize];
-                    if tris.iter().any(|tri| test(&sheared, t_max, tri).is_some()) {
+                    if tris
+                        .iter()
+                        .any(|tri| intersect_record(&sheared, t_max, tri).is_some())
+                    {
                         return true;
                     }
                 } else {

@@ -41,8 +41,8 @@
 //! tied triangle that wins it, in a box visited later, is still tested and
 //! then wins the `(t, order)` comparison.
 
-use super::accel::{wins_tie, Hit, Intersector, LinearIntersector};
-use super::triangle::{intersect_sheared, ShearedRay, TriHit};
+use super::accel::{improves, intersect_record, Hit, Intersector, LinearIntersector};
+use super::triangle::{ShearedRay, TriHit};
 use super::{gamma, Ray};
 use formats::{Bvh4Node, Bvh4QNode, Bvh8QNode, Triangle};
 use glam::Vec3;
@@ -755,12 +755,6 @@ fn prefetch_child<N: WideNode>(bvh: &Wide4Intersector<N>, child: u32, count: u32
     }
 }
 
-#[inline(always)]
-fn test_triangle(ray: &ShearedRay, t_max: f32, tri: &Triangle) -> Option<TriHit> {
-    let [a, b, c] = tri.v.map(Vec3::from_array);
-    intersect_sheared(ray, t_max, a, b, c)
-}
-
 /// A child still to visit: a node (`count == 0`) or a leaf, and the
 /// distance at which the ray enters its box.
 #[derive(Clone, Copy, Debug)]
@@ -959,13 +953,10 @@ impl<B: ChildBoxes, N: WideNode> Walk for ClosestWalk<'_, '_, B, N> {
             let first = cur.child as usize;
             let tris = &bvh.triangles[first..first + cur.count as usize];
             for (i, tri) in (first as u32..).zip(tris) {
-                let Some(h) = test_triangle(&self.sheared, self.tri_limit, tri) else {
+                let Some(h) = intersect_record(&self.sheared, self.tri_limit, tri) else {
                     continue;
                 };
-                if self
-                    .best
-                    .is_none_or(|b| h.t < b.t || (h.t == b.t && wins_tie(bvh.order, i, b.tri)))
-                {
+                if improves(bvh.order, self.best, h.t, i) {
                     self.best = Some(Hit {
                         t: h.t,
                         b: h.b,
@@ -1096,7 +1087,7 @@ impl<B: ChildBoxes, N: WideNode> Walk for AnyWalk<'_, '_, B, N> {
             // A plain loop, not `Iterator::any`, which LLVM does not inline
             // into the SIMD-enabled traversal.
             for tri in &bvh.triangles[first..first + count as usize] {
-                if test_triangle(&self.sheared, self.t_max, tri).is_some() {
+                if intersect_record(&self.sheared, self.t_max, tri).is_some() {
                     return Some(true);
                 }
             }

@@ -10,7 +10,7 @@
 //! scaled `t`) with the same operations in the same order, so it rejects
 //! exactly what the scalar test rejects at those steps and nothing else;
 //! the few lanes that pass (almost always real hits) are then tested by
-//! the scalar [`intersect_sheared`], which decides. The answers are those
+//! the scalar [`intersect_sheared`](crate::geometry::intersect_sheared), which decides. The answers are those
 //! of single queries: a closest hit is the smallest `(t, order)` over all
 //! triangles whatever the visiting order, and the box tests are the
 //! scalar ones (same planes, same arithmetic, same NaN rule) in lanes.
@@ -25,8 +25,8 @@
 
 use super::{Hit, Ray, ShearedRay, TriHit, Triangle, Wide4Intersector, WideNode, FAR_SCALE};
 use super::{LOOSE, STACK};
-use crate::geometry::accel::wins_tie;
-use crate::geometry::triangle::intersect_sheared;
+use crate::geometry::accel::{improves, intersect_record};
+use crate::simd8::{high, le, load8, low, lt};
 use glam::Vec3;
 use std::arch::x86_64::*;
 
@@ -61,16 +61,6 @@ unsafe fn pick(is0: __m256, is1: __m256, a: __m256, b: __m256, c: __m256) -> __m
     _mm256_blendv_ps(_mm256_blendv_ps(c, b, is1), a, is0)
 }
 
-#[inline(always)]
-unsafe fn lt(a: __m256, b: __m256) -> __m256 {
-    _mm256_cmp_ps::<_CMP_LT_OQ>(a, b)
-}
-
-#[inline(always)]
-unsafe fn le(a: __m256, b: __m256) -> __m256 {
-    _mm256_cmp_ps::<_CMP_LE_OQ>(a, b)
-}
-
 /// `x[i] y[j] - y[i] x[j]` rounded to `f32` from `f64` (where the
 /// products are exact), lane by lane: `(x1 * y2 - y1 * x2) as f32` of the
 /// scalar test.
@@ -85,23 +75,6 @@ unsafe fn edge(x: &[__m256; 3], y: &[__m256; 3], i: usize, j: usize) -> __m256 {
         _mm256_mul_pd(high(y[i]), high(x[j])),
     ));
     _mm256_set_m128(hi, lo)
-}
-
-/// Lanes 0 to 3 widened to `f64`.
-#[inline(always)]
-unsafe fn low(v: __m256) -> __m256d {
-    _mm256_cvtps_pd(_mm256_castps256_ps128(v))
-}
-
-/// Lanes 4 to 7 widened to `f64`.
-#[inline(always)]
-unsafe fn high(v: __m256) -> __m256d {
-    _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v))
-}
-
-#[inline(always)]
-unsafe fn load(v: &[f32; W]) -> __m256 {
-    _mm256_loadu_ps(v.as_ptr())
 }
 
 /// All ones where `bits` is set, as a float mask.
@@ -136,13 +109,13 @@ impl Lanes {
         let (k2, k3) = (k_is(1, 0), k_is(1, 1));
         let (k4, k5) = (k_is(2, 0), k_is(2, 1));
         Lanes {
-            o: [load(&o[0]), load(&o[1]), load(&o[2])],
-            inv_d: [load(&inv_d[0]), load(&inv_d[1]), load(&inv_d[2])],
-            k_is0: [load(&k0), load(&k2), load(&k4)],
-            k_is1: [load(&k1), load(&k3), load(&k5)],
-            sx: load(&parts.map(|p| p.1)),
-            sy: load(&parts.map(|p| p.2)),
-            sz: load(&parts.map(|p| p.3)),
+            o: [load8(&o[0]), load8(&o[1]), load8(&o[2])],
+            inv_d: [load8(&inv_d[0]), load8(&inv_d[1]), load8(&inv_d[2])],
+            k_is0: [load8(&k0), load8(&k2), load8(&k4)],
+            k_is1: [load8(&k1), load8(&k3), load8(&k5)],
+            sx: load8(&parts.map(|p| p.1)),
+            sy: load8(&parts.map(|p| p.2)),
+            sz: load8(&parts.map(|p| p.3)),
             sheared,
             rays: lane_rays,
             t_max,
@@ -249,13 +222,12 @@ trait Query {
 /// lanes that have their answer.
 #[inline(always)]
 unsafe fn leaf<Q: Query>(q: &mut Q, lanes: &Lanes, tri: &Triangle, i: u32, m: u32) -> u32 {
-    let mut c = lanes.candidates(tri, load(q.limit())) & m;
+    let mut c = lanes.candidates(tri, load8(q.limit())) & m;
     let mut done = 0;
     while c != 0 {
         let l = c.trailing_zeros() as usize;
         c &= c - 1;
-        let [a, b, d] = tri.v.map(Vec3::from_array);
-        if let Some(h) = intersect_sheared(&lanes.sheared[l], q.limit()[l], a, b, d) {
+        if let Some(h) = intersect_record(&lanes.sheared[l], q.limit()[l], tri) {
             done |= (q.hit(l, h, i) as u32) << l;
         }
     }
@@ -285,8 +257,7 @@ impl Query for Closest<'_> {
 
     #[inline(always)]
     fn hit(&mut self, l: usize, h: TriHit, i: u32) -> bool {
-        let wins = |b: Hit| h.t < b.t || (h.t == b.t && wins_tie(self.order, i, b.tri));
-        if self.best[l].is_none_or(wins) {
+        if improves(self.order, self.best[l], h.t, i) {
             self.best[l] = Some(Hit {
                 t: h.t,
                 b: h.b,
@@ -363,7 +334,7 @@ unsafe fn walk<N: WideNode, Q: Query>(bvh: &Wide4Intersector<N>, lanes: &Lanes, 
             }
         } else {
             let node = &bvh.nodes[cur.child as usize];
-            let cull = load(q.cull());
+            let cull = load8(q.cull());
             let mut hits = [(0.0f32, none); 8];
             let mut n = 0;
             let mut used = node.used();
