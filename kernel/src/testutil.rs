@@ -296,6 +296,32 @@ impl SceneBuilder {
     }
 }
 
+/// The unit octahedron: its six vertices (`±x`, `±y`, `±z`) and its eight
+/// faces as vertex indices, a closed mesh whose edges and vertices are
+/// where a ray test that is not watertight leaks.
+pub fn octahedron() -> ([Vec3; 6], [[usize; 3]; 8]) {
+    (
+        [
+            Vec3::X,
+            Vec3::NEG_X,
+            Vec3::Y,
+            Vec3::NEG_Y,
+            Vec3::Z,
+            Vec3::NEG_Z,
+        ],
+        [
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ],
+    )
+}
+
 /// One quad (diffuse 0.5) at z = 0, half-size 2, a point light of power
 /// 100 at the eye (0, 0, 5), raycasting on 33 x 33 pixels.
 pub fn quad_with_point_light() -> SceneBuilder {

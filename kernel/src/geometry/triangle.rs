@@ -432,26 +432,7 @@ mod tests {
     #[test]
     fn rays_from_inside_a_closed_mesh_all_hit() {
         let mut rng = Rng::new(11, 3);
-        // An octahedron: its edges and vertices are where a non-watertight
-        // test leaks.
-        let v = [
-            Vec3::X,
-            Vec3::NEG_X,
-            Vec3::Y,
-            Vec3::NEG_Y,
-            Vec3::Z,
-            Vec3::NEG_Z,
-        ];
-        let faces = [
-            [0, 2, 4],
-            [2, 1, 4],
-            [1, 3, 4],
-            [3, 0, 4],
-            [2, 0, 5],
-            [1, 2, 5],
-            [3, 1, 5],
-            [0, 3, 5],
-        ];
+        let (v, faces) = crate::testutil::octahedron();
         for _ in 0..20_000 {
             let o = (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5) * 0.5;
             // Aim at vertices and edge points as often as at random directions.
