@@ -1,6 +1,6 @@
 //! Times closest-hit and any-hit queries of the intersectors a blob can
-//! be traced with (its own, and the flat one on tiny scenes, at each SIMD
-//! level this CPU has) on the same rays, in the same process, interleaved:
+//! be traced with (its own, and the flat one on tiny scenes where this CPU
+//! has AVX-512) on the same rays, in the same process, interleaved:
 //! nanoseconds per ray, best and median of RUNS passes over the rays
 //! (the rays in memory, no I/O, one thread).
 //!
@@ -10,7 +10,7 @@
 //! RAYS.bin: 24 bytes per ray (ox oy oz dx dy dz, f32), as `kernel trace`
 //! reads (`bench/gen_rays.py` writes them).
 
-use kernel::geometry::{Accel, FlatIntersector, FlatLanes, Hit, Intersector, Ray};
+use kernel::geometry::{Accel, FlatIntersector, Hit, Intersector, Ray};
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -37,10 +37,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .collect();
     let mut accels: Vec<(String, Accel)> = vec![("blob".into(), Accel::new(&blob))];
-    for lanes in [FlatLanes::Avx2, FlatLanes::Avx512] {
-        if let Some(f) = FlatIntersector::new(blob.triangles, blob.tri_info, lanes) {
-            accels.push((format!("flat-{}", lanes.name()), Accel::Flat(f)));
-        }
+    if let Some(f) = FlatIntersector::new(blob.triangles, blob.tri_info) {
+        accels.push(("flat".into(), Accel::Flat(f)));
     }
     let n = queries.len();
     let mut closest: Vec<Vec<f64>> = vec![vec![]; accels.len()];

@@ -26,7 +26,7 @@ pub mod triangle;
 
 pub use accel::{Accel, BvhIntersector, Coherent, Hit, Intersector, LinearIntersector, OneAtATime};
 pub use bvh4::{Bvh4Intersector, Bvh4QIntersector, Bvh8QIntersector, Simd};
-pub use flat::{FlatIntersector, FlatLanes, FLAT_UPTO};
+pub use flat::{flat_available, FlatIntersector, FLAT_UPTO};
 pub use spawn::{offset_ray_origin, spawn_ray, spawn_ray_to, spawn_ray_to_point, SHADOW_EPSILON};
 pub use triangle::{hit_point, intersect_sheared, intersect_triangle, ShearedRay, TriHit};
 

@@ -11,7 +11,7 @@
 //! linear); the renderers are generic over [`Intersector`].
 
 use super::bvh4::{Bvh4Intersector, Bvh4QIntersector, Bvh8QIntersector};
-use super::flat::{FlatIntersector, FlatLanes, FLAT_UPTO};
+use super::flat::{FlatIntersector, FLAT_UPTO};
 use super::triangle::{intersect_sheared, ShearedRay, TriHit};
 use super::{gamma, Ray};
 use formats::{BvhNode, TriInfo, Triangle};
@@ -391,9 +391,7 @@ impl<'a> Accel<'a> {
         if matches!(accel, Accel::Linear(_)) || blob.triangles.len() > FLAT_UPTO {
             return accel;
         }
-        match FlatLanes::detect()
-            .and_then(|l| FlatIntersector::new(blob.triangles, blob.tri_info, l))
-        {
+        match FlatIntersector::new(blob.triangles, blob.tri_info) {
             Some(f) => Accel::Flat(match accel {
                 Accel::Bvh8Q(b) => f.with_coherent(b),
                 _ => f,

@@ -6,7 +6,7 @@
 //! unpredictable on incoherent rays (a bounce ray in a Cornell box: some
 //! 630 instructions for 4 nodes and 17 leaves). Here a ray meets the
 //! sixteen triangles of a block at once, without a branch: the whole
-//! watertight test [`intersect_sheared`] runs in lanes with the same
+//! watertight test [`intersect_sheared`](super::intersect_sheared) runs in lanes with the same
 //! operations in the same order (translation, permutation, shear, the edge
 //! functions from exact `f64` products, their signs, the determinant, the
 //! range of the scaled `t`, `t` and the barycentrics from `1 / det`, and
@@ -20,20 +20,19 @@
 //! The answers are [`LinearIntersector`]'s: triangles are considered in
 //! index order with the same shrinking limit (the best hit's `t`,
 //! inclusive) and the same tie rule (`wins_tie`). Every block is tested
-//! first, at the query's limit (so that the blocks' long chains of lane
-//! arithmetic overlap); a lane hit at a `t` beyond the limit reached since
+//! first, at the query's limit; a lane hit at a `t` beyond the limit reached since
 //! is rejected (the scalar test computes the same `t` and rejects it), and
 //! one at or within it is tested again by the scalar test at that limit,
 //! as the linear intersector tests it.
 //!
 //! [`Accel::for_render`](super::Accel::for_render) uses it for scenes of
-//! at most [`FLAT_UPTO`] triangles on CPUs with AVX-512 (sixteen lanes);
-//! the AVX2 version (a block in two halves of eight) is kept for the
-//! comparison in docs/performance.md and for the tests.
+//! at most [`FLAT_UPTO`] triangles on CPUs with AVX-512 (sixteen lanes).
+//! Elsewhere those scenes keep their BVH: with AVX2 alone a block in two
+//! halves of eight was slower than the tree (docs/performance.md).
 
-use super::accel::{wins_tie, Hit, Intersector, LinearIntersector};
+use super::accel::{improves, intersect_record, Hit, Intersector, LinearIntersector};
 use super::bvh4::Bvh8QIntersector;
-use super::triangle::{intersect_sheared, is_degenerate, ShearedRay, TriHit};
+use super::triangle::{is_degenerate, ShearedRay, TriHit};
 use super::Ray;
 use formats::{TriInfo, Triangle};
 use glam::Vec3;
@@ -71,67 +70,34 @@ struct Lanes {
     hit: u32,
 }
 
-/// The SIMD instructions a [`FlatIntersector`] uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FlatLanes {
-    /// Eight lanes, a block in two halves.
-    Avx2,
-    /// Sixteen lanes (AVX-512 F).
-    Avx512,
-}
-
-impl FlatLanes {
-    /// The level [`Accel::for_render`](super::Accel::for_render) uses:
-    /// AVX-512 if this CPU has it (with AVX2 alone the BVH is faster).
-    pub fn detect() -> Option<FlatLanes> {
-        Some(FlatLanes::Avx512).filter(|l| l.is_available())
-    }
-
-    /// Whether this CPU can run `self`.
-    pub fn is_available(self) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        {
-            match self {
-                FlatLanes::Avx2 => is_x86_feature_detected!("avx2"),
-                FlatLanes::Avx512 => is_x86_feature_detected!("avx512f"),
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        false
-    }
-
-    /// `avx2` or `avx512`.
-    pub fn name(self) -> &'static str {
-        match self {
-            FlatLanes::Avx2 => "avx2",
-            FlatLanes::Avx512 => "avx512",
-        }
-    }
-}
-
 /// Tests every triangle, sixteen at a time (see the module docs).
 #[derive(Clone, Debug)]
 pub struct FlatIntersector<'a> {
     triangles: &'a [Triangle],
     order: &'a [TriInfo],
     blocks: Vec<Block>,
-    lanes: FlatLanes,
     /// The coherent batch queries go to this BVH when there is one: its
     /// packets trace eight camera rays for little more than one.
     coherent: Option<Bvh8QIntersector<'a>>,
 }
 
+/// Whether this CPU has the AVX-512 lanes [`FlatIntersector`] needs.
+pub fn flat_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 impl<'a> FlatIntersector<'a> {
     /// Over `triangles` (at most [`FLAT_UPTO`]) with ties broken by
-    /// `order` (as [`LinearIntersector::order`]), with `lanes` if this CPU
-    /// has them.
-    pub fn new(
-        triangles: &'a [Triangle],
-        order: &'a [TriInfo],
-        lanes: FlatLanes,
-    ) -> Option<FlatIntersector<'a>> {
-        if !lanes.is_available() || triangles.len() > FLAT_UPTO {
+    /// `order` (as [`LinearIntersector::order`]); `None` without AVX-512
+    /// ([`flat_available`]) or for more triangles.
+    pub fn new(triangles: &'a [Triangle], order: &'a [TriInfo]) -> Option<FlatIntersector<'a>> {
+        if !flat_available() || triangles.len() > FLAT_UPTO {
             return None;
         }
         let blocks = triangles
@@ -160,7 +126,6 @@ impl<'a> FlatIntersector<'a> {
             triangles,
             order,
             blocks,
-            lanes,
             coherent: None,
         })
     }
@@ -176,56 +141,24 @@ impl<'a> FlatIntersector<'a> {
         }
     }
 
-    /// The SIMD instructions in use.
-    pub fn lanes(&self) -> FlatLanes {
-        self.lanes
-    }
-
-    /// The closest hit, with lane test `L`.
+    /// The closest hit.
     #[inline(always)]
-    fn closest<L: LaneTest>(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
-        let mut lanes = [const { MaybeUninit::<Lanes>::uninit() }; MAX_BLOCKS];
-        let s = self.test_all::<L>(ray, t_max, &mut lanes)?;
-        // Safety: `test_all` wrote the first `blocks.len()`.
-        unsafe { self.pick(&s, t_max, &lanes) }
-    }
-
-    /// Every block's lanes for `ray` at `t_max`, into `lanes` (the first
-    /// `blocks.len()`; not initialised before: zeroing them cost a tenth
-    /// of a query); `None` for a ray that hits nothing.
-    #[inline(always)]
-    fn test_all<L: LaneTest>(
-        &self,
-        ray: &Ray,
-        t_max: f32,
-        lanes: &mut [MaybeUninit<Lanes>; MAX_BLOCKS],
-    ) -> Option<ShearedRay> {
+    fn closest(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let s = ShearedRay::new(ray)?;
         let r = LaneRay::new(&s);
-        for (block, lanes) in self.blocks.iter().zip(lanes) {
-            // Safety: `L`'s instructions are available (the entry points
-            // are compiled with them and called only when they are);
-            // `lanes` is valid for writes.
-            unsafe { L::test(&r, block, t_max, lanes.as_mut_ptr()) };
+        // Every block's lanes first, at `t_max`. Not initialised: zeroing
+        // them cost a tenth of a query.
+        let mut lanes = [const { MaybeUninit::<Lanes>::uninit() }; MAX_BLOCKS];
+        for (block, lanes) in self.blocks.iter().zip(&mut lanes) {
+            // Safety: AVX-512 is available (the entry points are compiled
+            // with it and called only when it is); `lanes` is valid for
+            // writes.
+            unsafe { x86::test(&r, block, t_max, lanes.as_mut_ptr()) };
         }
-        Some(s)
-    }
-
-    /// The closest hit from every block's lanes, tested at `t_max`.
-    ///
-    /// # Safety
-    /// The first `blocks.len()` of `lanes` must be written.
-    #[inline(always)]
-    unsafe fn pick(
-        &self,
-        s: &ShearedRay,
-        t_max: f32,
-        lanes: &[MaybeUninit<Lanes>; MAX_BLOCKS],
-    ) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         let mut limit = t_max;
         for (k, lanes) in lanes.iter().enumerate().take(self.blocks.len()) {
-            // Safety: the caller wrote it.
+            // Safety: the first `blocks.len()` were written above.
             let lanes = unsafe { lanes.assume_init_ref() };
             let mut m = lanes.hit;
             while m != 0 {
@@ -245,18 +178,16 @@ impl<'a> FlatIntersector<'a> {
                 } else {
                     // The limit has shrunk since the lanes were tested:
                     // ask the scalar test at the new one.
-                    match self.scalar(s, limit, i) {
+                    match intersect_record(&s, limit, &self.triangles[i]) {
                         Some(h) => h,
                         None => continue,
                     }
                 };
-                let i = i as u32;
-                if best.is_none_or(|b| h.t < b.t || (h.t == b.t && wins_tie(self.order, i, b.tri)))
-                {
+                if improves(self.order, best, h.t, i as u32) {
                     best = Some(Hit {
                         t: h.t,
                         b: h.b,
-                        tri: i,
+                        tri: i as u32,
                     });
                     limit = h.t;
                 }
@@ -265,16 +196,9 @@ impl<'a> FlatIntersector<'a> {
         best
     }
 
-    /// The scalar test of triangle `i`.
+    /// Whether anything is hit.
     #[inline(always)]
-    fn scalar(&self, s: &ShearedRay, limit: f32, i: usize) -> Option<TriHit> {
-        let [a, b, c] = self.triangles[i].v.map(Vec3::from_array);
-        intersect_sheared(s, limit, a, b, c)
-    }
-
-    /// Whether anything is hit, with lane test `L`.
-    #[inline(always)]
-    fn any<L: LaneTest>(&self, ray: &Ray, t_max: f32) -> bool {
+    fn any(&self, ray: &Ray, t_max: f32) -> bool {
         let Some(s) = ShearedRay::new(ray) else {
             return false;
         };
@@ -284,25 +208,11 @@ impl<'a> FlatIntersector<'a> {
         for block in &self.blocks {
             // Safety: as in `closest`.
             unsafe {
-                L::test(&r, block, t_max, lanes.as_mut_ptr());
+                x86::test(&r, block, t_max, lanes.as_mut_ptr());
                 hit |= lanes.assume_init_ref().hit;
             }
         }
         hit != 0
-    }
-
-    #[inline(always)]
-    fn closest_batch<L: LaneTest>(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
-        for ((ray, t_max), o) in rays.iter().zip(out) {
-            *o = self.closest::<L>(ray, *t_max);
-        }
-    }
-
-    #[inline(always)]
-    fn any_batch<L: LaneTest>(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
-        for ((ray, t_max), o) in rays.iter().zip(out) {
-            *o = self.any::<L>(ray, *t_max);
-        }
     }
 
     /// The same answers, one triangle at a time (for tests).
@@ -342,17 +252,6 @@ impl LaneRay {
     }
 }
 
-/// The watertight test of a block's live lanes at `limit`, into `out`.
-#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-trait LaneTest {
-    /// Writes every field of `*out` (which may be uninitialised).
-    ///
-    /// # Safety
-    /// The CPU must have the implementation's instructions; `out` must be
-    /// valid for writes.
-    unsafe fn test(r: &LaneRay, b: &Block, limit: f32, out: *mut Lanes);
-}
-
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::*;
@@ -363,148 +262,11 @@ mod x86 {
     /// 1 + 4 eps, the loosening of the scaled-`t` range test.
     const LOOSEN: f32 = 1.0 + 4.0 * f32::EPSILON;
 
-    /// Eight lanes: a block as two halves.
-    pub(super) struct Avx2;
-
-    impl Avx2 {
-        /// Lanes `8 h .. 8 h + 8` of the block: their hit bits.
-        #[inline(always)]
-        unsafe fn half(r: &LaneRay, b: &Block, limit: f32, h: usize, out: *mut Lanes) -> u32 {
-            let zero = _mm256_setzero_ps();
-            let row = |j: usize, a: usize| _mm256_loadu_ps(b.v[j][a].as_ptr().add(8 * h));
-            let (ox, oy, oz) = (
-                _mm256_set1_ps(r.o[0]),
-                _mm256_set1_ps(r.o[1]),
-                _mm256_set1_ps(r.o[2]),
-            );
-            let (sx, sy, sz) = (
-                _mm256_set1_ps(r.sx),
-                _mm256_set1_ps(r.sy),
-                _mm256_set1_ps(r.sz),
-            );
-            let [kx, ky, kz] = r.k;
-            let mut x = [zero; 3];
-            let mut y = [zero; 3];
-            let mut z = [zero; 3];
-            for j in 0..3 {
-                let lx = _mm256_sub_ps(row(j, kx), ox);
-                let ly = _mm256_sub_ps(row(j, ky), oy);
-                let lz = _mm256_sub_ps(row(j, kz), oz);
-                z[j] = lz;
-                x[j] = _mm256_add_ps(lx, _mm256_mul_ps(sx, lz));
-                y[j] = _mm256_add_ps(ly, _mm256_mul_ps(sy, lz));
-            }
-            let e = [edge(&x, &y, 1, 2), edge(&x, &y, 2, 0), edge(&x, &y, 0, 1)];
-            let lt = |a, b| _mm256_cmp_ps::<_CMP_LT_OQ>(a, b);
-            let le = |a, b| _mm256_cmp_ps::<_CMP_LE_OQ>(a, b);
-            let or = |a, b| _mm256_or_ps(a, b);
-            let and = |a, b| _mm256_and_ps(a, b);
-            let neg = or(or(lt(e[0], zero), lt(e[1], zero)), lt(e[2], zero));
-            let pos = or(or(lt(zero, e[0]), lt(zero, e[1])), lt(zero, e[2]));
-            let det = _mm256_add_ps(_mm256_add_ps(e[0], e[1]), e[2]);
-            let zs = z.map(|z| _mm256_mul_ps(z, sz));
-            let ts = _mm256_add_ps(
-                _mm256_add_ps(_mm256_mul_ps(e[0], zs[0]), _mm256_mul_ps(e[1], zs[1])),
-                _mm256_mul_ps(e[2], zs[2]),
-            );
-            let lim = _mm256_set1_ps(limit);
-            let loose = _mm256_mul_ps(_mm256_mul_ps(lim, det), _mm256_set1_ps(LOOSEN));
-            let eq = _mm256_cmp_ps::<_CMP_EQ_OQ>(det, zero);
-            let neg_det = and(lt(det, zero), or(le(zero, ts), lt(ts, loose)));
-            let pos_det = and(lt(zero, det), or(le(ts, zero), lt(loose, ts)));
-            let inv_det = _mm256_div_ps(_mm256_set1_ps(1.0), det);
-            let t = _mm256_mul_ps(ts, inv_det);
-            // `!t.is_finite() || t > t_max`: |t| < inf fails for NaN too.
-            let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), t);
-            let finite = lt(abs, _mm256_set1_ps(f32::INFINITY));
-            let reject = or(
-                or(or(and(neg, pos), eq), or(neg_det, pos_det)),
-                or(
-                    _mm256_xor_ps(finite, _mm256_cmp_ps::<_CMP_EQ_OQ>(zero, zero)),
-                    lt(lim, t),
-                ),
-            );
-            let ahead = and(and(lt(zero, zs[0]), lt(zero, zs[1])), lt(zero, zs[2]));
-            // The conservative `t > 0` bound, as in the AVX-512 version.
-            let sign = _mm256_set1_ps(-0.0);
-            let abs = |v| _mm256_andnot_ps(sign, v);
-            let max3 =
-                |v: [__m256; 3]| _mm256_max_ps(abs(v[0]), _mm256_max_ps(abs(v[1]), abs(v[2])));
-            let c = _mm256_set1_ps;
-            let (add, mul) = (|a, b| _mm256_add_ps(a, b), |a, b| _mm256_mul_ps(a, b));
-            let max_z_world = max3(z);
-            let max_zt = max3(zs);
-            let delta_z = mul(c(gamma(3)), max_zt);
-            let max_xt = max3(x);
-            let max_yt = max3(y);
-            let delta_x = mul(c(gamma(5)), add(max_xt, max_z_world));
-            let delta_y = mul(c(gamma(5)), add(max_yt, max_z_world));
-            let delta_e = mul(
-                c(2.0),
-                add(
-                    add(mul(mul(c(gamma(2)), max_xt), max_yt), mul(delta_y, max_xt)),
-                    mul(delta_x, max_yt),
-                ),
-            );
-            let max_e = max3(e);
-            let delta_t = mul(
-                mul(
-                    c(3.0),
-                    add(
-                        add(mul(mul(c(gamma(3)), max_e), max_zt), mul(delta_e, max_zt)),
-                        mul(delta_z, max_e),
-                    ),
-                ),
-                abs(inv_det),
-            );
-            let hit = and(
-                _mm256_andnot_ps(reject, _mm256_cmp_ps::<_CMP_EQ_OQ>(zero, zero)),
-                or(ahead, lt(delta_t, t)),
-            );
-            _mm256_storeu_ps(addr_of_mut!((*out).t).cast::<f32>().add(8 * h), t);
-            for (i, e) in e.iter().enumerate() {
-                _mm256_storeu_ps(
-                    addr_of_mut!((*out).b[i]).cast::<f32>().add(8 * h),
-                    _mm256_mul_ps(*e, inv_det),
-                );
-            }
-            _mm256_movemask_ps(hit) as u32
-        }
-    }
-
     /// `x[i] y[j] - y[i] x[j]` rounded to `f32` from `f64` (where the
     /// products are exact), lane by lane: `(x1 * y2 - y1 * x2) as f32` of
     /// the scalar test.
     #[inline(always)]
-    unsafe fn edge(x: &[__m256; 3], y: &[__m256; 3], i: usize, j: usize) -> __m256 {
-        let low = |v: __m256| _mm256_cvtps_pd(_mm256_castps256_ps128(v));
-        let high = |v: __m256| _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v));
-        let lo = _mm256_cvtpd_ps(_mm256_sub_pd(
-            _mm256_mul_pd(low(x[i]), low(y[j])),
-            _mm256_mul_pd(low(y[i]), low(x[j])),
-        ));
-        let hi = _mm256_cvtpd_ps(_mm256_sub_pd(
-            _mm256_mul_pd(high(x[i]), high(y[j])),
-            _mm256_mul_pd(high(y[i]), high(x[j])),
-        ));
-        _mm256_set_m128(hi, lo)
-    }
-
-    impl LaneTest for Avx2 {
-        #[inline(always)]
-        unsafe fn test(r: &LaneRay, b: &Block, limit: f32, out: *mut Lanes) {
-            let h0 = Self::half(r, b, limit, 0, out);
-            let h1 = Self::half(r, b, limit, 1, out);
-            (*out).hit = (h0 | h1 << 8) & b.live;
-        }
-    }
-
-    /// Sixteen lanes.
-    pub(super) struct Avx512;
-
-    /// `x[i] y[j] - y[i] x[j]` as [`edge`], sixteen lanes.
-    #[inline(always)]
-    unsafe fn edge16(x: &[__m512; 3], y: &[__m512; 3], i: usize, j: usize) -> __m512 {
+    unsafe fn edge(x: &[__m512; 3], y: &[__m512; 3], i: usize, j: usize) -> __m512 {
         let low = |v: __m512| _mm512_cvtps_pd(_mm512_castps512_ps256(v));
         let high = |v: __m512| {
             _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(
@@ -525,176 +287,166 @@ mod x86 {
         ))
     }
 
-    impl LaneTest for Avx512 {
-        #[inline(always)]
-        unsafe fn test(r: &LaneRay, b: &Block, limit: f32, out: *mut Lanes) {
-            let zero = _mm512_setzero_ps();
-            let row = |j: usize, a: usize| _mm512_load_ps(b.v[j][a].as_ptr());
-            let (ox, oy, oz) = (
-                _mm512_set1_ps(r.o[0]),
-                _mm512_set1_ps(r.o[1]),
-                _mm512_set1_ps(r.o[2]),
+    /// The watertight test of a block's live lanes at `limit`: writes
+    /// every field of `*out` (which may be uninitialised).
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512 F; `out` must be valid for writes.
+    #[inline(always)]
+    pub(super) unsafe fn test(r: &LaneRay, b: &Block, limit: f32, out: *mut Lanes) {
+        let zero = _mm512_setzero_ps();
+        let row = |j: usize, a: usize| _mm512_load_ps(b.v[j][a].as_ptr());
+        let (ox, oy, oz) = (
+            _mm512_set1_ps(r.o[0]),
+            _mm512_set1_ps(r.o[1]),
+            _mm512_set1_ps(r.o[2]),
+        );
+        let (sx, sy, sz) = (
+            _mm512_set1_ps(r.sx),
+            _mm512_set1_ps(r.sy),
+            _mm512_set1_ps(r.sz),
+        );
+        let [kx, ky, kz] = r.k;
+        let mut x = [zero; 3];
+        let mut y = [zero; 3];
+        let mut z = [zero; 3];
+        for j in 0..3 {
+            let lx = _mm512_sub_ps(row(j, kx), ox);
+            let ly = _mm512_sub_ps(row(j, ky), oy);
+            let lz = _mm512_sub_ps(row(j, kz), oz);
+            z[j] = lz;
+            x[j] = _mm512_add_ps(lx, _mm512_mul_ps(sx, lz));
+            y[j] = _mm512_add_ps(ly, _mm512_mul_ps(sy, lz));
+        }
+        let e = [edge(&x, &y, 1, 2), edge(&x, &y, 2, 0), edge(&x, &y, 0, 1)];
+        let lt = |a, b| _mm512_cmp_ps_mask::<_CMP_LT_OQ>(a, b);
+        let le = |a, b| _mm512_cmp_ps_mask::<_CMP_LE_OQ>(a, b);
+        let neg = lt(e[0], zero) | lt(e[1], zero) | lt(e[2], zero);
+        let pos = lt(zero, e[0]) | lt(zero, e[1]) | lt(zero, e[2]);
+        let det = _mm512_add_ps(_mm512_add_ps(e[0], e[1]), e[2]);
+        let zs = z.map(|z| _mm512_mul_ps(z, sz));
+        let ts = _mm512_add_ps(
+            _mm512_add_ps(_mm512_mul_ps(e[0], zs[0]), _mm512_mul_ps(e[1], zs[1])),
+            _mm512_mul_ps(e[2], zs[2]),
+        );
+        let lim = _mm512_set1_ps(limit);
+        let loose = _mm512_mul_ps(_mm512_mul_ps(lim, det), _mm512_set1_ps(LOOSEN));
+        let eq = _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(det, zero);
+        let neg_det = lt(det, zero) & (le(zero, ts) | lt(ts, loose));
+        let pos_det = lt(zero, det) & (le(ts, zero) | lt(loose, ts));
+        let inv_det = _mm512_div_ps(_mm512_set1_ps(1.0), det);
+        let t = _mm512_mul_ps(ts, inv_det);
+        // `!t.is_finite() || t > t_max`: |t| < inf fails for NaN too.
+        let abs = _mm512_abs_ps(t);
+        let finite = lt(abs, _mm512_set1_ps(f32::INFINITY));
+        let reject = (neg & pos) | eq | neg_det | pos_det | !finite | lt(lim, t);
+        let ahead = lt(zero, zs[0]) & lt(zero, zs[1]) & lt(zero, zs[2]);
+        _mm512_store_ps(addr_of_mut!((*out).t).cast::<f32>(), t);
+        for (i, e) in e.iter().enumerate() {
+            _mm512_store_ps(
+                addr_of_mut!((*out).b[i]).cast::<f32>(),
+                _mm512_mul_ps(*e, inv_det),
             );
-            let (sx, sy, sz) = (
-                _mm512_set1_ps(r.sx),
-                _mm512_set1_ps(r.sy),
-                _mm512_set1_ps(r.sz),
+        }
+        let pass = !(reject as u32) & b.live;
+        let ahead = ahead as u32;
+        // The conservative `t > 0` bound of a triangle that straddles
+        // the origin (pbrt-v4 §6.8.7, as the scalar test computes it),
+        // for the lanes that need it.
+        let clear = if pass & !ahead == 0 {
+            0
+        } else {
+            let max3 = |v: [__m512; 3]| {
+                let a = v.map(|x| _mm512_abs_ps(x));
+                _mm512_max_ps(a[0], _mm512_max_ps(a[1], a[2]))
+            };
+            let c = _mm512_set1_ps;
+            let max_z_world = max3(z);
+            let max_zt = max3(zs);
+            let delta_z = _mm512_mul_ps(c(gamma(3)), max_zt);
+            let max_xt = max3(x);
+            let max_yt = max3(y);
+            let delta_x = _mm512_mul_ps(c(gamma(5)), _mm512_add_ps(max_xt, max_z_world));
+            let delta_y = _mm512_mul_ps(c(gamma(5)), _mm512_add_ps(max_yt, max_z_world));
+            let delta_e = _mm512_mul_ps(
+                c(2.0),
+                _mm512_add_ps(
+                    _mm512_add_ps(
+                        _mm512_mul_ps(_mm512_mul_ps(c(gamma(2)), max_xt), max_yt),
+                        _mm512_mul_ps(delta_y, max_xt),
+                    ),
+                    _mm512_mul_ps(delta_x, max_yt),
+                ),
             );
-            let [kx, ky, kz] = r.k;
-            let mut x = [zero; 3];
-            let mut y = [zero; 3];
-            let mut z = [zero; 3];
-            for j in 0..3 {
-                let lx = _mm512_sub_ps(row(j, kx), ox);
-                let ly = _mm512_sub_ps(row(j, ky), oy);
-                let lz = _mm512_sub_ps(row(j, kz), oz);
-                z[j] = lz;
-                x[j] = _mm512_add_ps(lx, _mm512_mul_ps(sx, lz));
-                y[j] = _mm512_add_ps(ly, _mm512_mul_ps(sy, lz));
-            }
-            let e = [
-                edge16(&x, &y, 1, 2),
-                edge16(&x, &y, 2, 0),
-                edge16(&x, &y, 0, 1),
-            ];
-            let lt = |a, b| _mm512_cmp_ps_mask::<_CMP_LT_OQ>(a, b);
-            let le = |a, b| _mm512_cmp_ps_mask::<_CMP_LE_OQ>(a, b);
-            let neg = lt(e[0], zero) | lt(e[1], zero) | lt(e[2], zero);
-            let pos = lt(zero, e[0]) | lt(zero, e[1]) | lt(zero, e[2]);
-            let det = _mm512_add_ps(_mm512_add_ps(e[0], e[1]), e[2]);
-            let zs = z.map(|z| _mm512_mul_ps(z, sz));
-            let ts = _mm512_add_ps(
-                _mm512_add_ps(_mm512_mul_ps(e[0], zs[0]), _mm512_mul_ps(e[1], zs[1])),
-                _mm512_mul_ps(e[2], zs[2]),
-            );
-            let lim = _mm512_set1_ps(limit);
-            let loose = _mm512_mul_ps(_mm512_mul_ps(lim, det), _mm512_set1_ps(LOOSEN));
-            let eq = _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(det, zero);
-            let neg_det = lt(det, zero) & (le(zero, ts) | lt(ts, loose));
-            let pos_det = lt(zero, det) & (le(ts, zero) | lt(loose, ts));
-            let inv_det = _mm512_div_ps(_mm512_set1_ps(1.0), det);
-            let t = _mm512_mul_ps(ts, inv_det);
-            // `!t.is_finite() || t > t_max`: |t| < inf fails for NaN too.
-            let abs = _mm512_abs_ps(t);
-            let finite = lt(abs, _mm512_set1_ps(f32::INFINITY));
-            let reject = (neg & pos) | eq | neg_det | pos_det | !finite | lt(lim, t);
-            let ahead = lt(zero, zs[0]) & lt(zero, zs[1]) & lt(zero, zs[2]);
-            _mm512_store_ps(addr_of_mut!((*out).t).cast::<f32>(), t);
-            for (i, e) in e.iter().enumerate() {
-                _mm512_store_ps(
-                    addr_of_mut!((*out).b[i]).cast::<f32>(),
-                    _mm512_mul_ps(*e, inv_det),
-                );
-            }
-            let pass = !(reject as u32) & b.live;
-            let ahead = ahead as u32;
-            // The conservative `t > 0` bound of a triangle that straddles
-            // the origin (pbrt-v4 §6.8.7, as the scalar test computes it),
-            // for the lanes that need it.
-            let clear = if pass & !ahead == 0 {
-                0
-            } else {
-                let max3 = |v: [__m512; 3]| {
-                    let a = v.map(|x| _mm512_abs_ps(x));
-                    _mm512_max_ps(a[0], _mm512_max_ps(a[1], a[2]))
-                };
-                let c = _mm512_set1_ps;
-                let max_z_world = max3(z);
-                let max_zt = max3(zs);
-                let delta_z = _mm512_mul_ps(c(gamma(3)), max_zt);
-                let max_xt = max3(x);
-                let max_yt = max3(y);
-                let delta_x = _mm512_mul_ps(c(gamma(5)), _mm512_add_ps(max_xt, max_z_world));
-                let delta_y = _mm512_mul_ps(c(gamma(5)), _mm512_add_ps(max_yt, max_z_world));
-                let delta_e = _mm512_mul_ps(
-                    c(2.0),
+            let max_e = max3(e);
+            let delta_t = _mm512_mul_ps(
+                _mm512_mul_ps(
+                    c(3.0),
                     _mm512_add_ps(
                         _mm512_add_ps(
-                            _mm512_mul_ps(_mm512_mul_ps(c(gamma(2)), max_xt), max_yt),
-                            _mm512_mul_ps(delta_y, max_xt),
+                            _mm512_mul_ps(_mm512_mul_ps(c(gamma(3)), max_e), max_zt),
+                            _mm512_mul_ps(delta_e, max_zt),
                         ),
-                        _mm512_mul_ps(delta_x, max_yt),
+                        _mm512_mul_ps(delta_z, max_e),
                     ),
-                );
-                let max_e = max3(e);
-                let delta_t = _mm512_mul_ps(
-                    _mm512_mul_ps(
-                        c(3.0),
-                        _mm512_add_ps(
-                            _mm512_add_ps(
-                                _mm512_mul_ps(_mm512_mul_ps(c(gamma(3)), max_e), max_zt),
-                                _mm512_mul_ps(delta_e, max_zt),
-                            ),
-                            _mm512_mul_ps(delta_z, max_e),
-                        ),
-                    ),
-                    _mm512_abs_ps(inv_det),
-                );
-                lt(delta_t, t) as u32
-            };
-            (*out).hit = pass & (ahead | clear);
+                ),
+                _mm512_abs_ps(inv_det),
+            );
+            lt(delta_t, t) as u32
+        };
+        (*out).hit = pass & (ahead | clear);
+    }
+
+    /// `FlatIntersector::closest` and `any`, one ray or a batch, compiled
+    /// with AVX-512 F enabled (so that everything they inline is too).
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn closest(
+        f: &FlatIntersector,
+        rays: &[(Ray, f32)],
+        out: &mut [Option<Hit>],
+    ) {
+        for ((ray, t_max), o) in rays.iter().zip(out) {
+            *o = f.closest(ray, *t_max);
         }
     }
 
-    /// An entry point: `FlatIntersector::$inner` with lane test `$l`,
-    /// compiled with `$feature` enabled (so that everything it inlines is
-    /// too).
-    macro_rules! entry {
-        ($name:ident, $feature:literal, $l:ty, $inner:ident, ($($arg:ident: $ty:ty),*) -> $out:ty) => {
-            #[doc = concat!("`", stringify!($inner), "` compiled with ", $feature, ".")]
-            ///
-            /// # Safety
-            #[doc = concat!("The CPU must support ", $feature, ".")]
-            #[target_feature(enable = $feature)]
-            pub(super) unsafe fn $name(f: &FlatIntersector, $($arg: $ty),*) -> $out {
-                f.$inner::<$l>($($arg),*)
-            }
-        };
+    /// See [`closest`].
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn any(f: &FlatIntersector, rays: &[(Ray, f32)], out: &mut [bool]) {
+        for ((ray, t_max), o) in rays.iter().zip(out) {
+            *o = f.any(ray, *t_max);
+        }
     }
-
-    entry!(closest_avx2, "avx2", Avx2, closest, (ray: &Ray, t_max: f32) -> Option<Hit>);
-    entry!(any_avx2, "avx2", Avx2, any, (ray: &Ray, t_max: f32) -> bool);
-    entry!(closest_avx512, "avx512f", Avx512, closest, (ray: &Ray, t_max: f32) -> Option<Hit>);
-    entry!(any_avx512, "avx512f", Avx512, any, (ray: &Ray, t_max: f32) -> bool);
-    entry!(closest_batch_avx2, "avx2", Avx2, closest_batch,
-        (rays: &[(Ray, f32)], out: &mut [Option<Hit>]) -> ());
-    entry!(any_batch_avx2, "avx2", Avx2, any_batch, (rays: &[(Ray, f32)], out: &mut [bool]) -> ());
-    entry!(closest_batch_avx512, "avx512f", Avx512, closest_batch,
-        (rays: &[(Ray, f32)], out: &mut [Option<Hit>]) -> ());
-    entry!(any_batch_avx512, "avx512f", Avx512, any_batch,
-        (rays: &[(Ray, f32)], out: &mut [bool]) -> ());
 }
 
-// Safety (every `unsafe` call below): `lanes` is a level this CPU has
-// (`FlatIntersector::new` checks it), and the entry points need no more.
+// Safety (every `unsafe` call below): a `FlatIntersector` exists only
+// where the CPU has AVX-512 F (`FlatIntersector::new` checks it).
 #[cfg(target_arch = "x86_64")]
 impl Intersector for FlatIntersector<'_> {
     fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
-        match self.lanes {
-            FlatLanes::Avx2 => unsafe { x86::closest_avx2(self, ray, t_max) },
-            FlatLanes::Avx512 => unsafe { x86::closest_avx512(self, ray, t_max) },
-        }
+        let mut out = [None];
+        self.closest_hits(&[(*ray, t_max)], &mut out);
+        out[0]
     }
 
     fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
-        match self.lanes {
-            FlatLanes::Avx2 => unsafe { x86::any_avx2(self, ray, t_max) },
-            FlatLanes::Avx512 => unsafe { x86::any_avx512(self, ray, t_max) },
-        }
+        let mut out = [false];
+        self.any_hits(&[(*ray, t_max)], &mut out);
+        out[0]
     }
 
     fn closest_hits(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
-        match self.lanes {
-            FlatLanes::Avx2 => unsafe { x86::closest_batch_avx2(self, rays, out) },
-            FlatLanes::Avx512 => unsafe { x86::closest_batch_avx512(self, rays, out) },
-        }
+        unsafe { x86::closest(self, rays, out) }
     }
 
     fn any_hits(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
-        match self.lanes {
-            FlatLanes::Avx2 => unsafe { x86::any_batch_avx2(self, rays, out) },
-            FlatLanes::Avx512 => unsafe { x86::any_batch_avx512(self, rays, out) },
-        }
+        unsafe { x86::any(self, rays, out) }
     }
 
     fn closest_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
@@ -712,8 +464,8 @@ impl Intersector for FlatIntersector<'_> {
     }
 }
 
-/// Off x86_64 no [`FlatLanes`] level exists, so no `FlatIntersector` is
-/// ever made; the trait is implemented for the types to line up.
+/// Off x86_64 AVX-512 is never available, so no `FlatIntersector` is ever
+/// made; the trait is implemented for the types to line up.
 #[cfg(not(target_arch = "x86_64"))]
 impl Intersector for FlatIntersector<'_> {
     fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
@@ -730,15 +482,14 @@ mod tests {
     use super::*;
     use crate::sampling::Rng;
 
-    fn levels() -> Vec<FlatLanes> {
-        let l: Vec<_> = [FlatLanes::Avx2, FlatLanes::Avx512]
-            .into_iter()
-            .filter(|l| l.is_available())
-            .collect();
-        if l.is_empty() {
-            eprintln!("no AVX2 on this CPU: the flat intersector is not used here");
+    /// Whether this CPU can run the flat intersector (it is not used
+    /// where it cannot, so there is nothing to test).
+    fn available() -> bool {
+        let ok = flat_available();
+        if !ok {
+            eprintln!("no AVX-512 on this CPU: the flat intersector is not used here");
         }
-        l
+        ok
     }
 
     fn v(rng: &mut Rng) -> Vec3 {
@@ -825,40 +576,36 @@ mod tests {
     #[test]
     fn answers_equal_the_linear_intersector() {
         let mut rng = Rng::new(5, 9);
-        for lanes in levels() {
-            let more = soup(&mut rng, FLAT_UPTO + 1, 1.0);
-            assert!(FlatIntersector::new(&more, &[], lanes).is_none());
-            for n in [1, 2, 7, 8, 9, 15, 16, 17, 31, 32] {
-                for scale in [1e-25f32, 1e-4, 1.0, 3e3, 1e25] {
-                    let tris = soup(&mut rng, n, scale);
-                    let order: Vec<TriInfo> = (0..n)
-                        .map(|i| TriInfo {
-                            material: 0,
-                            light: formats::NO_LIGHT,
-                            source: ((i * 7) % n) as u32,
-                        })
-                        .collect();
-                    for order in [&[][..], &order[..]] {
-                        let flat = FlatIntersector::new(&tris, order, lanes).unwrap();
-                        let lin = flat.linear();
-                        let rays = rays(&mut rng, &tris, scale, 600);
-                        let mut hits = vec![None; rays.len()];
-                        let mut any = vec![false; rays.len()];
-                        flat.closest_hits(&rays, &mut hits);
-                        flat.any_hits(&rays, &mut any);
-                        for (i, (ray, t_max)) in rays.iter().enumerate() {
-                            let want = lin.closest_hit(ray, *t_max);
-                            let ctx =
-                                format!("{lanes:?} n {n} scale {scale} ray {ray:?} t_max {t_max}");
-                            assert_eq!(flat.closest_hit(ray, *t_max), want, "{ctx}");
-                            assert_eq!(hits[i], want, "{ctx}");
-                            assert_eq!(
-                                flat.any_hit(ray, *t_max),
-                                lin.any_hit(ray, *t_max),
-                                "{ctx}"
-                            );
-                            assert_eq!(any[i], want.is_some(), "{ctx}");
-                        }
+        if !available() {
+            return;
+        }
+        let more = soup(&mut rng, FLAT_UPTO + 1, 1.0);
+        assert!(FlatIntersector::new(&more, &[]).is_none());
+        for n in [1, 2, 7, 8, 9, 15, 16, 17, 31, 32] {
+            for scale in [1e-25f32, 1e-4, 1.0, 3e3, 1e25] {
+                let tris = soup(&mut rng, n, scale);
+                let order: Vec<TriInfo> = (0..n)
+                    .map(|i| TriInfo {
+                        material: 0,
+                        light: formats::NO_LIGHT,
+                        source: ((i * 7) % n) as u32,
+                    })
+                    .collect();
+                for order in [&[][..], &order[..]] {
+                    let flat = FlatIntersector::new(&tris, order).unwrap();
+                    let lin = flat.linear();
+                    let rays = rays(&mut rng, &tris, scale, 600);
+                    let mut hits = vec![None; rays.len()];
+                    let mut any = vec![false; rays.len()];
+                    flat.closest_hits(&rays, &mut hits);
+                    flat.any_hits(&rays, &mut any);
+                    for (i, (ray, t_max)) in rays.iter().enumerate() {
+                        let want = lin.closest_hit(ray, *t_max);
+                        let ctx = format!("n {n} scale {scale} ray {ray:?} t_max {t_max}");
+                        assert_eq!(flat.closest_hit(ray, *t_max), want, "{ctx}");
+                        assert_eq!(hits[i], want, "{ctx}");
+                        assert_eq!(flat.any_hit(ray, *t_max), lin.any_hit(ray, *t_max), "{ctx}");
+                        assert_eq!(any[i], want.is_some(), "{ctx}");
                     }
                 }
             }
@@ -869,24 +616,7 @@ mod tests {
     /// and vertices) always hit it: the lanes lose no hit at a shared edge.
     #[test]
     fn rays_from_inside_a_closed_mesh_all_hit() {
-        let v6 = [
-            Vec3::X,
-            Vec3::NEG_X,
-            Vec3::Y,
-            Vec3::NEG_Y,
-            Vec3::Z,
-            Vec3::NEG_Z,
-        ];
-        let faces = [
-            [0, 2, 4],
-            [2, 1, 4],
-            [1, 3, 4],
-            [3, 0, 4],
-            [2, 0, 5],
-            [1, 2, 5],
-            [3, 1, 5],
-            [0, 3, 5],
-        ];
+        let (v6, faces) = crate::testutil::octahedron();
         let tris: Vec<Triangle> = faces
             .iter()
             .map(|f| Triangle {
@@ -894,20 +624,21 @@ mod tests {
             })
             .collect();
         let mut rng = Rng::new(2, 4);
-        for lanes in levels() {
-            let flat = FlatIntersector::new(&tris, &[], lanes).unwrap();
-            for _ in 0..20_000 {
-                let o = (v(&mut rng) - 0.5) * 0.5;
-                let k = (rng.uniform() * 6.0) as usize % 6;
-                let target = if rng.uniform() < 0.5 {
-                    v6[k]
-                } else {
-                    v6[k].lerp(v6[(k + 2) % 6], rng.uniform())
-                };
-                let ray = Ray::new(o, target - o);
-                assert!(flat.closest_hit(&ray, f32::INFINITY).is_some(), "{ray:?}");
-                assert!(flat.any_hit(&ray, f32::INFINITY), "{ray:?}");
-            }
+        if !available() {
+            return;
+        }
+        let flat = FlatIntersector::new(&tris, &[]).unwrap();
+        for _ in 0..20_000 {
+            let o = (v(&mut rng) - 0.5) * 0.5;
+            let k = (rng.uniform() * 6.0) as usize % 6;
+            let target = if rng.uniform() < 0.5 {
+                v6[k]
+            } else {
+                v6[k].lerp(v6[(k + 2) % 6], rng.uniform())
+            };
+            let ray = Ray::new(o, target - o);
+            assert!(flat.closest_hit(&ray, f32::INFINITY).is_some(), "{ray:?}");
+            assert!(flat.any_hit(&ray, f32::INFINITY), "{ray:?}");
         }
     }
 }
