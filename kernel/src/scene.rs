@@ -29,10 +29,16 @@ pub struct Scene<'a> {
 }
 
 impl<'a> Scene<'a> {
+    /// The scene with the intersector renderers use ([`Accel::for_render`]).
     pub fn new(blob: &'a Blob<'a>) -> Result<Scene<'a>, MaterialError> {
+        Self::with_accel(blob, Accel::for_render(blob))
+    }
+
+    /// The scene traced with `accel`, an intersector over `blob`'s triangles.
+    pub fn with_accel(blob: &'a Blob<'a>, accel: Accel<'a>) -> Result<Scene<'a>, MaterialError> {
         Ok(Scene {
             blob,
-            accel: Accel::for_render(blob),
+            accel,
             materials: Materials::new(blob)?,
             lights: Lights::new(blob),
             camera: PinholeCamera::new(&blob.manifest.camera),

@@ -139,10 +139,11 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
             direct_only,
         } => path::PathConfig::pathtracing(opts.spp.unwrap_or(samples_per_pixel), direct_only),
     };
-    let mut scene = Scene::new(blob)?;
-    if opts.blob_intersector {
-        scene.accel = crate::geometry::Accel::new(blob);
-    }
+    let scene = if opts.blob_intersector {
+        Scene::with_accel(blob, crate::geometry::Accel::new(blob))?
+    } else {
+        Scene::new(blob)?
+    };
     let variant = match opts.variant {
         Some(v) if v.handles().contains(blob.features) => v,
         Some(v) => {
