@@ -60,14 +60,14 @@ struct Block {
     live: u32,
 }
 
-/// What a block's lanes found: bit `l` of `hit` when the scalar test hits
-/// lane `l`'s triangle, with `t[l]` and barycentrics `b[.][l]`.
+/// What a block's lanes found where the scalar test hits lane `l`'s
+/// triangle (bit `l` of the mask [`x86::test`] returns): `t[l]` and
+/// barycentrics `b[.][l]`.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 struct Lanes {
     t: [f32; W],
     b: [[f32; W]; 3],
-    hit: u32,
 }
 
 /// Tests every triangle, sixteen at a time (see the module docs).
@@ -149,28 +149,30 @@ impl<'a> FlatIntersector<'a> {
         // Every block's lanes first, at `t_max`. Not initialised: zeroing
         // them cost a tenth of a query.
         let mut lanes = [const { MaybeUninit::<Lanes>::uninit() }; MAX_BLOCKS];
-        for (block, lanes) in self.blocks.iter().zip(&mut lanes) {
+        let mut masks = [0u32; MAX_BLOCKS];
+        for ((block, lanes), mask) in self.blocks.iter().zip(&mut lanes).zip(&mut masks) {
             // Safety: AVX-512 is available (the entry points are compiled
             // with it and called only when it is); `lanes` is valid for
             // writes.
-            unsafe { x86::test(&r, block, t_max, lanes.as_mut_ptr()) };
+            *mask = unsafe { x86::test::<false>(&r, block, t_max, lanes.as_mut_ptr()) };
         }
         let mut best: Option<Hit> = None;
         let mut limit = t_max;
-        for (k, lanes) in lanes.iter().enumerate().take(self.blocks.len()) {
-            // Safety: the first `blocks.len()` were written above.
-            let lanes = unsafe { lanes.assume_init_ref() };
-            let mut m = lanes.hit;
+        for (k, (lanes, &mask)) in lanes.iter().zip(&masks).enumerate() {
+            let lanes = lanes.as_ptr();
+            let mut m = mask;
             while m != 0 {
                 let l = m.trailing_zeros() as usize;
                 m &= m - 1;
                 let i = k * W + l;
-                let t = lanes.t[l];
+                // Safety: `test` wrote lane `l` of `t` and `b`, its bit
+                // being set in `mask`.
+                let (t, b) = unsafe {
+                    let ln = &*lanes;
+                    (ln.t[l], [ln.b[0][l], ln.b[1][l], ln.b[2][l]])
+                };
                 let h = if limit == t_max {
-                    TriHit {
-                        t,
-                        b: [lanes.b[0][l], lanes.b[1][l], lanes.b[2][l]],
-                    }
+                    TriHit { t, b }
                 } else if t > limit {
                     // The scalar test at `limit` computes this `t` too,
                     // and rejects it.
@@ -204,15 +206,10 @@ impl<'a> FlatIntersector<'a> {
         };
         let r = LaneRay::new(&s);
         let mut lanes = MaybeUninit::<Lanes>::uninit();
-        let mut hit = 0;
-        for block in &self.blocks {
-            // Safety: as in `closest`.
-            unsafe {
-                x86::test(&r, block, t_max, lanes.as_mut_ptr());
-                hit |= lanes.assume_init_ref().hit;
-            }
-        }
-        hit != 0
+        // Safety: as in `closest`.
+        self.blocks
+            .iter()
+            .any(|block| unsafe { x86::test::<true>(&r, block, t_max, lanes.as_mut_ptr()) } != 0)
     }
 
     /// The same answers, one triangle at a time (for tests).
@@ -287,13 +284,19 @@ mod x86 {
         ))
     }
 
-    /// The watertight test of a block's live lanes at `limit`: writes
-    /// every field of `*out` (which may be uninitialised).
+    /// The watertight test of a block's live lanes at `limit`: the mask of
+    /// the lanes hit, their `t` and `b` written to `*out` (which may be
+    /// uninitialised) when there is one.
     ///
     /// # Safety
     /// The CPU must have AVX-512 F; `out` must be valid for writes.
     #[inline(always)]
-    pub(super) unsafe fn test(r: &LaneRay, b: &Block, limit: f32, out: *mut Lanes) {
+    pub(super) unsafe fn test<const EARLY: bool>(
+        r: &LaneRay,
+        b: &Block,
+        limit: f32,
+        out: *mut Lanes,
+    ) -> u32 {
         let zero = _mm512_setzero_ps();
         let row = |j: usize, a: usize| _mm512_load_ps(b.v[j][a].as_ptr());
         let (ox, oy, oz) = (
@@ -334,12 +337,18 @@ mod x86 {
         let eq = _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(det, zero);
         let neg_det = lt(det, zero) & (le(zero, ts) | lt(ts, loose));
         let pos_det = lt(zero, det) & (le(ts, zero) | lt(loose, ts));
+        let early = (neg & pos) | eq | neg_det | pos_det;
+        if EARLY && !(early as u32) & b.live == 0 {
+            // No lane is left for `t`: the division and the rest are
+            // skipped (most blocks of a shadow ray end here).
+            return 0;
+        }
         let inv_det = _mm512_div_ps(_mm512_set1_ps(1.0), det);
         let t = _mm512_mul_ps(ts, inv_det);
         // `!t.is_finite() || t > t_max`: |t| < inf fails for NaN too.
         let abs = _mm512_abs_ps(t);
         let finite = lt(abs, _mm512_set1_ps(f32::INFINITY));
-        let reject = (neg & pos) | eq | neg_det | pos_det | !finite | lt(lim, t);
+        let reject = early | !finite | lt(lim, t);
         let ahead = lt(zero, zs[0]) & lt(zero, zs[1]) & lt(zero, zs[2]);
         _mm512_store_ps(addr_of_mut!((*out).t).cast::<f32>(), t);
         for (i, e) in e.iter().enumerate() {
@@ -394,7 +403,7 @@ mod x86 {
             );
             lt(delta_t, t) as u32
         };
-        (*out).hit = pass & (ahead | clear);
+        pass & (ahead | clear)
     }
 
     /// `FlatIntersector::closest` and `any`, one ray or a batch, compiled
