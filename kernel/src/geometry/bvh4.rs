@@ -72,7 +72,7 @@ pub enum Simd {
     Scalar,
     /// SSE child tests, traversal compiled with SSE4.1 (x86_64).
     Sse41,
-    /// SSE child tests, traversal compiled with AVX2 (x86_64).
+    /// SSE child tests, traversal compiled with AVX2 and FMA (x86_64).
     Avx2,
 }
 
@@ -81,7 +81,7 @@ impl Simd {
     pub fn detect() -> Simd {
         #[cfg(target_arch = "x86_64")]
         {
-            if is_x86_feature_detected!("avx2") {
+            if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
                 return Simd::Avx2;
             }
             if is_x86_feature_detected!("sse4.1") {
@@ -98,7 +98,7 @@ impl Simd {
             #[cfg(target_arch = "x86_64")]
             Simd::Sse41 => is_x86_feature_detected!("sse4.1"),
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2 => is_x86_feature_detected!("avx2"),
+            Simd::Avx2 => is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"),
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
         }
@@ -310,7 +310,7 @@ impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
             // Safety: `simd` is `Sse41` only if the CPU has SSE4.1
             // (`Simd::detect` or `Simd::is_available` at construction).
             Simd::Sse41 => return unsafe { x86::closest_sse41(self, ray, t_max) },
-            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2 and FMA.
             Simd::Avx2 => return unsafe { x86::closest_avx2(self, ray, t_max) },
             Simd::Scalar => {}
         }
@@ -322,7 +322,7 @@ impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
         match self.simd {
             // Safety: `simd` is `Sse41` only if the CPU has SSE4.1.
             Simd::Sse41 => return unsafe { x86::any_sse41(self, ray, t_max) },
-            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2 and FMA.
             Simd::Avx2 => return unsafe { x86::any_avx2(self, ray, t_max) },
             Simd::Scalar => {}
         }
@@ -334,7 +334,7 @@ impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
         match self.simd {
             // Safety: `simd` is `Sse41` only if the CPU has SSE4.1.
             Simd::Sse41 => return unsafe { x86::closest_batch_sse41(self, rays, out) },
-            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2 and FMA.
             Simd::Avx2 => return unsafe { x86::closest_batch_avx2(self, rays, out) },
             Simd::Scalar => {}
         }
@@ -344,7 +344,7 @@ impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
     fn closest_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [Option<Hit>]) {
         #[cfg(target_arch = "x86_64")]
         if self.simd == Simd::Avx2 {
-            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2 and FMA.
             return unsafe { x86::closest_packets(self, rays, out) };
         }
         self.closest_hits(rays, out)
@@ -353,7 +353,7 @@ impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
     fn any_hits_coherent(&self, rays: &[(Ray, f32)], out: &mut [bool]) {
         #[cfg(target_arch = "x86_64")]
         if self.simd == Simd::Avx2 {
-            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2 and FMA.
             return unsafe { x86::any_packets(self, rays, out) };
         }
         self.any_hits(rays, out)
@@ -364,7 +364,7 @@ impl<N: WideNode> Intersector for Wide4Intersector<'_, N> {
         match self.simd {
             // Safety: `simd` is `Sse41` only if the CPU has SSE4.1.
             Simd::Sse41 => return unsafe { x86::any_batch_sse41(self, rays, out) },
-            // Safety: `simd` is `Avx2` only if the CPU has AVX2.
+            // Safety: `simd` is `Avx2` only if the CPU has AVX2 and FMA.
             Simd::Avx2 => return unsafe { x86::any_batch_avx2(self, rays, out) },
             Simd::Scalar => {}
         }
@@ -670,22 +670,22 @@ mod x86 {
     }
 
     entry!(closest_sse41, "sse4.1", Sse, closest, (ray: &Ray, t_max: f32) -> Option<Hit>);
-    entry!(closest_avx2, "avx2", Avx2, closest, (ray: &Ray, t_max: f32) -> Option<Hit>);
+    entry!(closest_avx2, "avx2,fma", Avx2, closest, (ray: &Ray, t_max: f32) -> Option<Hit>);
     entry!(any_sse41, "sse4.1", Sse, any, (ray: &Ray, t_max: f32) -> bool);
-    entry!(any_avx2, "avx2", Avx2, any, (ray: &Ray, t_max: f32) -> bool);
+    entry!(any_avx2, "avx2,fma", Avx2, any, (ray: &Ray, t_max: f32) -> bool);
     entry!(closest_batch_sse41, "sse4.1", Sse, closest_batch,
         (rays: &[(Ray, f32)], out: &mut [Option<Hit>]) -> ());
-    entry!(closest_batch_avx2, "avx2", Avx2, closest_batch,
+    entry!(closest_batch_avx2, "avx2,fma", Avx2, closest_batch,
         (rays: &[(Ray, f32)], out: &mut [Option<Hit>]) -> ());
     entry!(any_batch_sse41, "sse4.1", Sse, any_batch, (rays: &[(Ray, f32)], out: &mut [bool]) -> ());
-    entry!(any_batch_avx2, "avx2", Avx2, any_batch, (rays: &[(Ray, f32)], out: &mut [bool]) -> ());
+    entry!(any_batch_avx2, "avx2,fma", Avx2, any_batch, (rays: &[(Ray, f32)], out: &mut [bool]) -> ());
 
     /// The coherent batch queries: packets of eight rays (`packet`), a
     /// ray alone after a stack overflow.
     ///
     /// # Safety
-    /// The CPU must support AVX2.
-    #[target_feature(enable = "avx2")]
+    /// The CPU must support AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn closest_packets<N: WideNode>(
         b: &Wide4Intersector<N>,
         rays: &[(Ray, f32)],
@@ -695,8 +695,8 @@ mod x86 {
     }
 
     /// # Safety
-    /// The CPU must support AVX2.
-    #[target_feature(enable = "avx2")]
+    /// The CPU must support AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn any_packets<N: WideNode>(
         b: &Wide4Intersector<N>,
         rays: &[(Ray, f32)],

@@ -8,7 +8,7 @@
 //! sixteen triangles of a block at once, without a branch: the whole
 //! watertight test [`intersect_sheared`](super::intersect_sheared) runs in lanes with the same
 //! operations in the same order (translation, permutation, shear, the edge
-//! functions from exact `f64` products, their signs, the determinant, the
+//! functions with their filter and `f64` fallback, their signs, the determinant, the
 //! range of the scaled `t`, `t` and the barycentrics from `1 / det`, and
 //! the conservative `t > 0` bound of a triangle that straddles the ray's
 //! origin), so each lane's decision and hit are the scalar test's bit for
@@ -253,35 +253,57 @@ impl LaneRay {
 mod x86 {
     use super::*;
     use crate::geometry::gamma;
+    use crate::geometry::triangle::{EDGE_ABS, EDGE_REL};
     use std::arch::x86_64::*;
     use std::ptr::addr_of_mut;
 
     /// 1 + 4 eps, the loosening of the scaled-`t` range test.
     const LOOSEN: f32 = 1.0 + 4.0 * f32::EPSILON;
 
-    /// `x[i] y[j] - y[i] x[j]` rounded to `f32` from `f64` (where the
-    /// products are exact), lane by lane: `(x1 * y2 - y1 * x2) as f32` of
-    /// the scalar test.
+    /// The edge functions `x[i] y[j] - y[i] x[j]` for `(i, j)` = (1, 2),
+    /// (2, 0), (0, 1), lane by lane: the scalar test's
+    /// [`edge_function`](crate::geometry::triangle::edge_function), with
+    /// its filter, and its exact `f64` fallback for the whole block when a
+    /// lane needs it.
     #[inline(always)]
-    unsafe fn edge(x: &[__m512; 3], y: &[__m512; 3], i: usize, j: usize) -> __m512 {
-        let low = |v: __m512| _mm512_cvtps_pd(_mm512_castps512_ps256(v));
-        let high = |v: __m512| {
-            _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(
-                _mm512_castps_pd(v),
-            )))
-        };
-        let lo = _mm512_cvtpd_ps(_mm512_sub_pd(
-            _mm512_mul_pd(low(x[i]), low(y[j])),
-            _mm512_mul_pd(low(y[i]), low(x[j])),
-        ));
-        let hi = _mm512_cvtpd_ps(_mm512_sub_pd(
-            _mm512_mul_pd(high(x[i]), high(y[j])),
-            _mm512_mul_pd(high(y[i]), high(x[j])),
-        ));
-        _mm512_castpd_ps(_mm512_insertf64x4::<1>(
-            _mm512_castpd256_pd512(_mm256_castps_pd(lo)),
-            _mm256_castps_pd(hi),
-        ))
+    unsafe fn edges(x: &[__m512; 3], y: &[__m512; 3]) -> [__m512; 3] {
+        let (rel, tiny) = (_mm512_set1_ps(EDGE_REL), _mm512_set1_ps(EDGE_ABS));
+        let mut e = [_mm512_setzero_ps(); 3];
+        let mut sure = [0; 3];
+        for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+            let p = _mm512_mul_ps(y[i], x[j]);
+            e[k] = _mm512_fmsub_ps(x[i], y[j], p);
+            let bound = _mm512_fmadd_ps(_mm512_abs_ps(p), rel, tiny);
+            sure[k] = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(_mm512_abs_ps(e[k]), bound);
+        }
+        for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+            let p = _mm512_mul_ps(y[i], x[j]);
+            e[k] = _mm512_add_ps(e[k], _mm512_fnmadd_ps(y[i], x[j], p));
+        }
+        if sure[0] & sure[1] & sure[2] != 0xffff {
+            let low = |v: __m512| _mm512_cvtps_pd(_mm512_castps512_ps256(v));
+            let high = |v: __m512| {
+                _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(
+                    _mm512_castps_pd(v),
+                )))
+            };
+            for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+                let lo = _mm512_cvtpd_ps(_mm512_sub_pd(
+                    _mm512_mul_pd(low(x[i]), low(y[j])),
+                    _mm512_mul_pd(low(y[i]), low(x[j])),
+                ));
+                let hi = _mm512_cvtpd_ps(_mm512_sub_pd(
+                    _mm512_mul_pd(high(x[i]), high(y[j])),
+                    _mm512_mul_pd(high(y[i]), high(x[j])),
+                ));
+                let exact = _mm512_castpd_ps(_mm512_insertf64x4::<1>(
+                    _mm512_castpd256_pd512(_mm256_castps_pd(lo)),
+                    _mm256_castps_pd(hi),
+                ));
+                e[k] = _mm512_mask_blend_ps(sure[k], exact, e[k]);
+            }
+        }
+        e
     }
 
     /// The watertight test of a block's live lanes at `limit`: the mask of
@@ -321,7 +343,7 @@ mod x86 {
             x[j] = _mm512_add_ps(lx, _mm512_mul_ps(sx, lz));
             y[j] = _mm512_add_ps(ly, _mm512_mul_ps(sy, lz));
         }
-        let e = [edge(&x, &y, 1, 2), edge(&x, &y, 2, 0), edge(&x, &y, 0, 1)];
+        let e = edges(&x, &y);
         let lt = |a, b| _mm512_cmp_ps_mask::<_CMP_LT_OQ>(a, b);
         let le = |a, b| _mm512_cmp_ps_mask::<_CMP_LE_OQ>(a, b);
         let neg = lt(e[0], zero) | lt(e[1], zero) | lt(e[2], zero);

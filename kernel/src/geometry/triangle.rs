@@ -101,15 +101,53 @@ impl ShearedRay {
     }
 }
 
+/// The relative part of [`edge_function`]'s certainty bound: `2u`, twice
+/// the unit roundoff of `f32`.
+pub(crate) const EDGE_REL: f32 = f32::EPSILON;
+/// The absolute part of [`edge_function`]'s certainty bound, `2^-125`:
+/// below it rounding errors of subnormal values are not relative.
+pub(crate) const EDGE_ABS: f32 = 2.0 * f32::MIN_POSITIVE;
+
+/// The 2D edge function `x1 y2 - y1 x2` of the watertight test, its sign
+/// exact (so a ray through an edge shared by two triangles is on the same
+/// side of it, or on it, for both: no cracks), its value within 2 ulps.
+///
+/// Kahan's difference of products (as pbrt-v4's `DifferenceOfProducts`)
+/// behind a floating-point filter (as Shewchuk's adaptive predicates).
+/// With `p = y1 x2` rounded, `e = fma(x1, y2, -p)` is rounded once from
+/// `E - err`, where `E` is the exact value and `err = y1 x2 - p`, so
+/// `|err| <= u |p|` (u = 2^-24), or at most 2^-150 where `p` is
+/// subnormal. When `|e| > 2u |p| + 2^-125`, then `|E - err| > |err|`, `e`
+/// has `E`'s sign, and so does `e + fma(-y1, x2, p)`, which adds back
+/// `-err` (exactly, outside the subnormals) for a value within 2 ulps of
+/// `E` (Jeannerod, Louvet, Muller 2013). Otherwise (a ray within a few
+/// ulps of the edge's line, a zero, a NaN, an overflow) the value is
+/// computed from exact `f64` products and rounded once, pbrt-v4's
+/// fallback. Six operations where that fallback alone (applied to every
+/// edge before) cost about twelve in SIMD lanes; every implementation
+/// (this one, the AVX2 packets, the AVX-512 blocks) takes the same steps,
+/// so all give the same bits. `mul_add` is one instruction where FMA is
+/// enabled (the SIMD entry points) and glibc's correctly rounded `fmaf`
+/// elsewhere: the same result either way.
+#[inline(always)]
+pub(crate) fn edge_function(x1: f32, y1: f32, x2: f32, y2: f32) -> f32 {
+    let p = y1 * x2;
+    let e = x1.mul_add(y2, -p);
+    if e.abs() > p.abs().mul_add(EDGE_REL, EDGE_ABS) {
+        e + (-y1).mul_add(x2, p)
+    } else {
+        (x1 as f64 * y2 as f64 - y1 as f64 * x2 as f64) as f32
+    }
+}
+
 /// Intersects `ray` with the triangle `(p0, p1, p2)` for `t` in `(0, t_max]`.
 ///
 /// This is pbrt-v4's `IntersectTriangle` (Woop, Benthin, Wald 2013): the
 /// ray is translated to the origin, the axes are permuted so that the largest
 /// component of `|d|` is z, the triangle is sheared so that the ray points
-/// along +z, and the 2D edge functions decide. The edge functions are
-/// evaluated from exact `f64` products (pbrt's double-precision fallback,
-/// applied always), so a ray through an edge shared by two triangles hits at
-/// least one of them (no cracks). Both faces are hit; `t` is conservatively
+/// along +z, and the 2D edge functions decide. Their signs are exact
+/// ([`edge_function`]), so a ray through an edge shared by two triangles
+/// hits at least one of them (no cracks). Both faces are hit; `t` is conservatively
 /// positive.
 #[inline]
 pub fn intersect_triangle(ray: &Ray, t_max: f32, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<TriHit> {
@@ -136,18 +174,10 @@ pub fn intersect_sheared(
     p1t.y += r.sy * p1t.z;
     p2t.x += r.sx * p2t.z;
     p2t.y += r.sy * p2t.z;
-    // Edge functions. pbrt-v4 uses `DifferenceOfProducts` in f32 and redoes
-    // them in f64 when one is exactly 0; products of two f32 are exact in
-    // f64, so computing every edge function that way gives the correctly
-    // rounded value (sign-exact, and exactly negated for the same edge seen
-    // from the neighbouring triangle) at the cost of the fallback alone,
-    // without relying on a hardware FMA.
-    let (x0, y0) = (p0t.x as f64, p0t.y as f64);
-    let (x1, y1) = (p1t.x as f64, p1t.y as f64);
-    let (x2, y2) = (p2t.x as f64, p2t.y as f64);
-    let e0 = (x1 * y2 - y1 * x2) as f32;
-    let e1 = (x2 * y0 - y2 * x0) as f32;
-    let e2 = (x0 * y1 - y0 * x1) as f32;
+    // Edge functions, with exact signs (see `edge_function`).
+    let e0 = edge_function(p1t.x, p1t.y, p2t.x, p2t.y);
+    let e1 = edge_function(p2t.x, p2t.y, p0t.x, p0t.y);
+    let e2 = edge_function(p0t.x, p0t.y, p1t.x, p1t.y);
     // The ray misses if the edge functions have mixed signs.
     if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) && (e0 > 0.0 || e1 > 0.0 || e2 > 0.0) {
         return None;
@@ -245,6 +275,76 @@ pub fn hit_point(b: [f32; 3], p0: Vec3, p1: Vec3, p2: Vec3) -> (Vec3, Vec3) {
 mod tests {
     use super::*;
     use crate::sampling::Rng;
+
+    /// The sign of `x1 y2 - y1 x2`, exactly: the products of two `f32` are
+    /// exact in `f64`, and a difference rounded once keeps its sign.
+    fn exact_sign(x1: f32, y1: f32, x2: f32, y2: f32) -> f64 {
+        (x1 as f64 * y2 as f64 - y1 as f64 * x2 as f64).signum()
+    }
+
+    #[test]
+    fn edge_functions_have_exact_signs_and_small_errors() {
+        let mut rng = Rng::new(41, 42);
+        let mut flipped = 0;
+        let mut fell_back = 0;
+        let scales = [1e-30, 1e-20, 1e-6, 1.0, 1e6, 1e18];
+        for k in 0..400_000 {
+            let s = scales[k % scales.len()];
+            let r = |rng: &mut Rng| (rng.uniform() * 2.0 - 1.0) * s;
+            let (x1, y2) = (r(&mut rng), r(&mut rng));
+            // Mostly near-cancelling pairs: y1 x2 within a few ulps of
+            // x1 y2, where the rounding of y1 x2 can flip the sign of a
+            // plain fma.
+            let (y1, x2) = match k % 4 {
+                0 => (r(&mut rng), r(&mut rng)),
+                _ => {
+                    let y1 = r(&mut rng);
+                    let x2 = (x1 as f64 * y2 as f64 / y1 as f64) as f32;
+                    let nudge = (rng.next_u32() % 5) as i32 - 2;
+                    (y1, f32::from_bits((x2.to_bits() as i32 + nudge) as u32))
+                }
+            };
+            if !x2.is_finite() {
+                continue;
+            }
+            let e = edge_function(x1, y1, x2, y2);
+            let want = exact_sign(x1, y1, x2, y2);
+            let exact = x1 as f64 * y2 as f64 - y1 as f64 * x2 as f64;
+            if exact.abs() >= f32::MIN_POSITIVE as f64 && exact.abs() <= f32::MAX as f64 {
+                // Outside f32's normal range the rounded value may be 0 or
+                // inf; inside it, the sign is exact and the value close.
+                assert_eq!((e as f64).signum(), want, "{x1} {y1} {x2} {y2}: {e}");
+                let err = (e as f64 - exact).abs() / exact.abs();
+                assert!(
+                    err <= 4.0 * f32::EPSILON as f64,
+                    "{x1} {y1} {x2} {y2}: {e} {exact}"
+                );
+            } else {
+                assert!(
+                    e == 0.0 || (e as f64).signum() == want,
+                    "{x1} {y1} {x2} {y2}: {e}"
+                );
+            }
+            let plain = x1.mul_add(y2, -(y1 * x2));
+            flipped += (plain != 0.0 && (plain as f64).signum() != want) as u32;
+            fell_back += (e.abs() <= (y1 * x2).abs().mul_add(EDGE_REL, EDGE_ABS)) as u32;
+        }
+        // The filter is needed (a plain fma gets signs wrong on these
+        // inputs) and rarely takes the fallback elsewhere.
+        assert!(flipped > 1000, "{flipped}");
+        assert!(fell_back < 300_000, "{fell_back}");
+        // Zeros, infinities and NaN.
+        assert_eq!(edge_function(1.0, 2.0, 3.0, 6.0), 0.0);
+        assert_eq!(edge_function(0.0, 0.0, 5.0, 7.0), 0.0);
+        assert_eq!(
+            edge_function(f32::MAX, 1.0, -f32::MAX, f32::MAX),
+            f32::INFINITY
+        );
+        assert!(edge_function(f32::NAN, 1.0, 1.0, 1.0).is_nan());
+        // Subnormal products: exact signs from the fallback.
+        assert_eq!(edge_function(1e-30, 3e-30, 1e-30, 1e-30), 1e-60f64 as f32);
+        assert!(edge_function(3e-20, 1e-20, 1e-20, 1e-20) > 0.0);
+    }
 
     fn tri() -> (Vec3, Vec3, Vec3) {
         (

@@ -6,7 +6,7 @@
 //! lane, and carries the mask of those lanes down. A leaf's triangles are
 //! tested against all its lanes at once by a prefilter, the watertight
 //! test's own first half (translation, permutation, shear, the edge
-//! functions in `f64`, their signs, the determinant and the range of the
+//! functions, their signs, the determinant and the range of the
 //! scaled `t`) with the same operations in the same order, so it rejects
 //! exactly what the scalar test rejects at those steps and nothing else;
 //! the few lanes that pass (almost always real hits) are then tested by
@@ -26,6 +26,7 @@
 use super::{Hit, Ray, ShearedRay, TriHit, Triangle, Wide4Intersector, WideNode, FAR_SCALE};
 use super::{LOOSE, STACK};
 use crate::geometry::accel::{improves, intersect_record};
+use crate::geometry::triangle::{EDGE_ABS, EDGE_REL};
 use crate::simd8::{high, le, load8, low, lt};
 use glam::Vec3;
 use std::arch::x86_64::*;
@@ -61,20 +62,42 @@ unsafe fn pick(is0: __m256, is1: __m256, a: __m256, b: __m256, c: __m256) -> __m
     _mm256_blendv_ps(_mm256_blendv_ps(c, b, is1), a, is0)
 }
 
-/// `x[i] y[j] - y[i] x[j]` rounded to `f32` from `f64` (where the
-/// products are exact), lane by lane: `(x1 * y2 - y1 * x2) as f32` of the
-/// scalar test.
+/// The edge functions `x[i] y[j] - y[i] x[j]` for `(i, j)` = (1, 2),
+/// (2, 0), (0, 1), lane by lane: the scalar test's
+/// [`edge_function`](crate::geometry::triangle::edge_function), with its
+/// filter, and its exact `f64` fallback for the whole triangle when a lane
+/// needs it.
 #[inline(always)]
-unsafe fn edge(x: &[__m256; 3], y: &[__m256; 3], i: usize, j: usize) -> __m256 {
-    let lo = _mm256_cvtpd_ps(_mm256_sub_pd(
-        _mm256_mul_pd(low(x[i]), low(y[j])),
-        _mm256_mul_pd(low(y[i]), low(x[j])),
-    ));
-    let hi = _mm256_cvtpd_ps(_mm256_sub_pd(
-        _mm256_mul_pd(high(x[i]), high(y[j])),
-        _mm256_mul_pd(high(y[i]), high(x[j])),
-    ));
-    _mm256_set_m128(hi, lo)
+unsafe fn edges(x: &[__m256; 3], y: &[__m256; 3]) -> [__m256; 3] {
+    let abs = |v: __m256| _mm256_andnot_ps(_mm256_set1_ps(-0.0), v);
+    let (rel, tiny) = (_mm256_set1_ps(EDGE_REL), _mm256_set1_ps(EDGE_ABS));
+    let mut e = [_mm256_setzero_ps(); 3];
+    let mut sure = [_mm256_setzero_ps(); 3];
+    for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+        let p = _mm256_mul_ps(y[i], x[j]);
+        e[k] = _mm256_fmsub_ps(x[i], y[j], p);
+        let bound = _mm256_fmadd_ps(abs(p), rel, tiny);
+        sure[k] = _mm256_cmp_ps::<_CMP_GT_OQ>(abs(e[k]), bound);
+    }
+    for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+        let p = _mm256_mul_ps(y[i], x[j]);
+        e[k] = _mm256_add_ps(e[k], _mm256_fnmadd_ps(y[i], x[j], p));
+    }
+    let all = _mm256_and_ps(_mm256_and_ps(sure[0], sure[1]), sure[2]);
+    if _mm256_movemask_ps(all) != 0xff {
+        for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+            let lo = _mm256_cvtpd_ps(_mm256_sub_pd(
+                _mm256_mul_pd(low(x[i]), low(y[j])),
+                _mm256_mul_pd(low(y[i]), low(x[j])),
+            ));
+            let hi = _mm256_cvtpd_ps(_mm256_sub_pd(
+                _mm256_mul_pd(high(x[i]), high(y[j])),
+                _mm256_mul_pd(high(y[i]), high(x[j])),
+            ));
+            e[k] = _mm256_blendv_ps(_mm256_set_m128(hi, lo), e[k], sure[k]);
+        }
+    }
+    e
 }
 
 /// All ones where `bits` is set, as a float mask.
@@ -168,8 +191,8 @@ impl Lanes {
             x[j] = _mm256_add_ps(lx, _mm256_mul_ps(self.sx, lz));
             y[j] = _mm256_add_ps(ly, _mm256_mul_ps(self.sy, lz));
         }
-        // Edge functions, products exact in f64, as the scalar test.
-        let e = [edge(&x, &y, 1, 2), edge(&x, &y, 2, 0), edge(&x, &y, 0, 1)];
+        // Edge functions, as the scalar test.
+        let e = edges(&x, &y);
         let neg = _mm256_or_ps(_mm256_or_ps(lt(e[0], zero), lt(e[1], zero)), lt(e[2], zero));
         let pos = _mm256_or_ps(_mm256_or_ps(lt(zero, e[0]), lt(zero, e[1])), lt(zero, e[2]));
         let det = _mm256_add_ps(_mm256_add_ps(e[0], e[1]), e[2]);
@@ -398,8 +421,8 @@ unsafe fn walk<N: WideNode, Q: Query>(bvh: &Wide4Intersector<N>, lanes: &Lanes, 
 /// alone (after a stack overflow).
 ///
 /// # Safety
-/// The CPU must support AVX2.
-#[target_feature(enable = "avx2")]
+/// The CPU must support AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
 pub(super) unsafe fn closest_hits<N: WideNode>(
     bvh: &Wide4Intersector<N>,
     rays: &[(Ray, f32)],
@@ -431,8 +454,8 @@ pub(super) unsafe fn closest_hits<N: WideNode>(
 /// Any hits of `rays` in packets of eight; `single` answers a ray alone.
 ///
 /// # Safety
-/// The CPU must support AVX2.
-#[target_feature(enable = "avx2")]
+/// The CPU must support AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
 pub(super) unsafe fn any_hits<N: WideNode>(
     bvh: &Wide4Intersector<N>,
     rays: &[(Ray, f32)],
