@@ -135,8 +135,58 @@ pub struct LinearIntersector<'a> {
     pub order: &'a [TriInfo],
 }
 
-impl Intersector for LinearIntersector<'_> {
-    fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+/// Whether the CPU has FMA, which the scalar watertight test's
+/// `mul_add`s ([`edge_function`](super::triangle::edge_function)) are one
+/// instruction each with (in code compiled for it) rather than calls.
+pub(crate) fn fma_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// `Intersector` for `$ty` from its inherent `closest` and `any`, each
+/// compiled a second time with FMA enabled and taken where the CPU has it.
+macro_rules! with_fma {
+    ($ty:ty) => {
+        impl Intersector for $ty {
+            fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+                #[cfg(target_arch = "x86_64")]
+                if fma_available() {
+                    #[target_feature(enable = "fma")]
+                    unsafe fn closest(i: &$ty, ray: &Ray, t_max: f32) -> Option<Hit> {
+                        i.closest(ray, t_max)
+                    }
+                    // Safety: the CPU has FMA.
+                    return unsafe { closest(self, ray, t_max) };
+                }
+                self.closest(ray, t_max)
+            }
+
+            fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
+                #[cfg(target_arch = "x86_64")]
+                if fma_available() {
+                    #[target_feature(enable = "fma")]
+                    unsafe fn any(i: &$ty, ray: &Ray, t_max: f32) -> bool {
+                        i.any(ray, t_max)
+                    }
+                    // Safety: the CPU has FMA.
+                    return unsafe { any(self, ray, t_max) };
+                }
+                self.any(ray, t_max)
+            }
+        }
+    };
+}
+
+with_fma!(LinearIntersector<'_>);
+with_fma!(BvhIntersector<'_>);
+
+impl LinearIntersector<'_> {
+    #[inline(always)]
+    fn closest(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let sheared = ShearedRay::new(ray)?;
         let mut best: Option<Hit> = None;
         let mut limit = t_max;
@@ -156,7 +206,8 @@ impl Intersector for LinearIntersector<'_> {
         best
     }
 
-    fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
+    #[inline(always)]
+    fn any(&self, ray: &Ray, t_max: f32) -> bool {
         let Some(sheared) = ShearedRay::new(ray) else {
             return false;
         };
@@ -230,8 +281,9 @@ impl BvhIntersector<'_> {
     }
 }
 
-impl Intersector for BvhIntersector<'_> {
-    fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+impl BvhIntersector<'_> {
+    #[inline(always)]
+    fn closest(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let nodes = self.nodes;
         let slab = SlabRay::new(ray);
         let sheared = ShearedRay::new(ray)?;
@@ -296,7 +348,8 @@ impl Intersector for BvhIntersector<'_> {
         }
     }
 
-    fn any_hit(&self, ray: &Ray, t_max: f32) -> bool {
+    #[inline(always)]
+    fn any(&self, ray: &Ray, t_max: f32) -> bool {
         let nodes = self.nodes;
         let slab = SlabRay::new(ray);
         let Some(sheared) = ShearedRay::new(ray) else {
