@@ -340,8 +340,8 @@ mod x86 {
             let ly = _mm512_sub_ps(row(j, ky), oy);
             let lz = _mm512_sub_ps(row(j, kz), oz);
             z[j] = lz;
-            x[j] = _mm512_add_ps(lx, _mm512_mul_ps(sx, lz));
-            y[j] = _mm512_add_ps(ly, _mm512_mul_ps(sy, lz));
+            x[j] = _mm512_fmadd_ps(sx, lz, lx);
+            y[j] = _mm512_fmadd_ps(sy, lz, ly);
         }
         let e = edges(&x, &y);
         let lt = |a, b| _mm512_cmp_ps_mask::<_CMP_LT_OQ>(a, b);
@@ -350,9 +350,10 @@ mod x86 {
         let pos = lt(zero, e[0]) | lt(zero, e[1]) | lt(zero, e[2]);
         let det = _mm512_add_ps(_mm512_add_ps(e[0], e[1]), e[2]);
         let zs = z.map(|z| _mm512_mul_ps(z, sz));
-        let ts = _mm512_add_ps(
-            _mm512_add_ps(_mm512_mul_ps(e[0], zs[0]), _mm512_mul_ps(e[1], zs[1])),
-            _mm512_mul_ps(e[2], zs[2]),
+        let ts = _mm512_fmadd_ps(
+            e[2],
+            zs[2],
+            _mm512_fmadd_ps(e[1], zs[1], _mm512_mul_ps(e[0], zs[0])),
         );
         let lim = _mm512_set1_ps(limit);
         let loose = _mm512_mul_ps(_mm512_mul_ps(lim, det), _mm512_set1_ps(LOOSEN));

@@ -168,12 +168,13 @@ pub fn intersect_sheared(
     let mut p1t = r.local(p1);
     let mut p2t = r.local(p2);
     // Shear so that the ray direction becomes +z.
-    p0t.x += r.sx * p0t.z;
-    p0t.y += r.sy * p0t.z;
-    p1t.x += r.sx * p1t.z;
-    p1t.y += r.sy * p1t.z;
-    p2t.x += r.sx * p2t.z;
-    p2t.y += r.sy * p2t.z;
+    // (Fused: one rounding each, and one instruction in the SIMD lanes.)
+    p0t.x = r.sx.mul_add(p0t.z, p0t.x);
+    p0t.y = r.sy.mul_add(p0t.z, p0t.y);
+    p1t.x = r.sx.mul_add(p1t.z, p1t.x);
+    p1t.y = r.sy.mul_add(p1t.z, p1t.y);
+    p2t.x = r.sx.mul_add(p2t.z, p2t.x);
+    p2t.y = r.sy.mul_add(p2t.z, p2t.y);
     // Edge functions, with exact signs (see `edge_function`).
     let e0 = edge_function(p1t.x, p1t.y, p2t.x, p2t.y);
     let e1 = edge_function(p2t.x, p2t.y, p0t.x, p0t.y);
@@ -203,7 +204,7 @@ pub fn intersect_sheared(
     p0t.z *= r.sz;
     p1t.z *= r.sz;
     p2t.z *= r.sz;
-    let t_scaled = e0 * p0t.z + e1 * p1t.z + e2 * p2t.z;
+    let t_scaled = e2.mul_add(p2t.z, e1.mul_add(p1t.z, e0 * p0t.z));
     let loose = t_max * det * (1.0 + 4.0 * f32::EPSILON);
     if det < 0.0 && (t_scaled >= 0.0 || t_scaled < loose) {
         return None;

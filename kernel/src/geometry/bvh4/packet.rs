@@ -188,8 +188,8 @@ impl Lanes {
             let ly = pick(self.k_is0[1], self.k_is1[1], dx, dy, dz);
             let lz = pick(self.k_is0[2], self.k_is1[2], dx, dy, dz);
             z[j] = lz;
-            x[j] = _mm256_add_ps(lx, _mm256_mul_ps(self.sx, lz));
-            y[j] = _mm256_add_ps(ly, _mm256_mul_ps(self.sy, lz));
+            x[j] = _mm256_fmadd_ps(self.sx, lz, lx);
+            y[j] = _mm256_fmadd_ps(self.sy, lz, ly);
         }
         // Edge functions, as the scalar test.
         let e = edges(&x, &y);
@@ -201,9 +201,10 @@ impl Lanes {
             _mm256_mul_ps(z[1], self.sz),
             _mm256_mul_ps(z[2], self.sz),
         ];
-        let ts = _mm256_add_ps(
-            _mm256_add_ps(_mm256_mul_ps(e[0], zs[0]), _mm256_mul_ps(e[1], zs[1])),
-            _mm256_mul_ps(e[2], zs[2]),
+        let ts = _mm256_fmadd_ps(
+            e[2],
+            zs[2],
+            _mm256_fmadd_ps(e[1], zs[1], _mm256_mul_ps(e[0], zs[0])),
         );
         let loose = _mm256_mul_ps(
             _mm256_mul_ps(limit, det),
