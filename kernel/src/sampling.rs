@@ -109,19 +109,39 @@ pub fn sample_cdf(len: usize, cdf: impl Fn(usize) -> f32, u: f32) -> Option<(usi
 /// `SampleCosineHemisphere`); its pdf is [`cosine_hemisphere_pdf`].
 pub fn sample_cosine_hemisphere(u: [f32; 2]) -> Vec3 {
     let (ox, oy) = (2.0 * u[0] - 1.0, 2.0 * u[1] - 1.0);
-    let (r, theta) = if ox == 0.0 && oy == 0.0 {
-        (0.0, 0.0)
-    } else if ox.abs() > oy.abs() {
-        (ox, std::f32::consts::FRAC_PI_4 * (oy / ox))
+    if ox == 0.0 && oy == 0.0 {
+        return Vec3::Z;
+    }
+    // theta = pi/4 (oy / ox) on the disk's left and right quarters, else
+    // pi/2 - pi/4 (ox / oy), whose cosine and sine are the sine and
+    // cosine of pi/4 (ox / oy): one angle in [-pi/4, pi/4] either way.
+    let wide = ox.abs() > oy.abs();
+    let (r, q) = if wide { (ox, oy / ox) } else { (oy, ox / oy) };
+    let (sin, cos) = sin_cos_quarter(std::f32::consts::FRAC_PI_4 * q);
+    let (x, y) = if wide {
+        (r * cos, r * sin)
     } else {
-        (
-            oy,
-            std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (ox / oy),
-        )
+        (r * sin, r * cos)
     };
-    let (x, y) = (r * theta.cos(), r * theta.sin());
-    Vec3::new(x, y, (1.0 - x * x - y * y).max(0.0).sqrt())
+    let w = 1.0 - x * x - y * y;
+    Vec3::new(x, y, if w > 0.0 { w.sqrt() } else { 0.0 })
 }
+
+/// Cephes' `sinf`/`cosf` polynomials for `|x| <= pi/4` (within 1 ulp of
+/// libm's there), written so that lanes can repeat them operation for
+/// operation: [`crate::render::continuation`] samples the diffuse
+/// directions of a wavefront round eight at a time with the same bits.
+#[inline(always)]
+pub(crate) fn sin_cos_quarter(x: f32) -> (f32, f32) {
+    let z = x * x;
+    let sin = ((SIN[0] * z + SIN[1]) * z + SIN[2]) * z * x + x;
+    let cos = ((COS[0] * z + COS[1]) * z + COS[2]) * z * z - 0.5 * z + 1.0;
+    (sin, cos)
+}
+
+/// [`sin_cos_quarter`]'s coefficients, highest degree first.
+pub(crate) const SIN: [f32; 3] = [-1.951_529_6e-4, 8.332_161e-3, -1.666_665_5e-1];
+pub(crate) const COS: [f32; 3] = [2.443_315_7e-5, -1.388_731_6e-3, 4.166_664_6e-2];
 
 /// The solid-angle pdf of [`sample_cosine_hemisphere`]: `max(0, cos) / pi`.
 pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
@@ -405,6 +425,20 @@ pub fn r2(k: u32, offset: [f32; 2]) -> [f32; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sin_cos_quarter_is_within_two_ulps_of_the_true_values() {
+        let ulp = |v: f64| (v.abs() as f32).max(f32::MIN_POSITIVE) as f64 * f32::EPSILON as f64;
+        let n = 200_000;
+        for k in 0..=n {
+            let x = (-std::f32::consts::FRAC_PI_4) * (1.0 - 2.0 * k as f32 / n as f32);
+            let (s, c) = sin_cos_quarter(x);
+            let (ts, tc) = (x as f64).sin_cos();
+            assert!((s as f64 - ts).abs() <= 2.0 * ulp(ts), "sin {x}: {s} {ts}");
+            assert!((c as f64 - tc).abs() <= 2.0 * ulp(tc), "cos {x}: {c} {tc}");
+        }
+        assert_eq!(sin_cos_quarter(0.0), (0.0, 1.0));
+    }
 
     #[test]
     fn streams_are_deterministic_and_distinct() {

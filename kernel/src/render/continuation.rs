@@ -1,21 +1,24 @@
 //! The continuation rays of diffuse paths, eight at a time in AVX2 lanes.
 //!
 //! In a variant whose materials are one diffuse lobe, a path's next
-//! direction is the lobe's cosine-weighted sample: the direction in the
-//! lobe's frame is drawn per path (the concentric disk mapping and its
-//! sine and cosine, from the path's own numbers, as
-//! [`crate::sampling::sample_cosine_hemisphere`]), then its turn into
-//! world space, its density, the validity test and the offset origin of
-//! the new ray are done here for all the continuations of a round, with
-//! the scalar code's operations in the same order ([`crate::simd8`]): the
-//! rays are the same bit for bit.
+//! direction is the lobe's cosine-weighted sample. Each path draws its two
+//! numbers; the direction in the lobe's frame (the concentric disk mapping
+//! and its sine and cosine, as
+//! [`crate::sampling::sample_cosine_hemisphere`]), its turn into world
+//! space, its density, the validity test and the offset origin of the new
+//! ray are done here for all the continuations of a round, with the scalar
+//! code's operations in the same order ([`crate::simd8`]): the rays are
+//! the same bit for bit.
 
 use crate::geometry::Ray;
+#[cfg(doc)]
+use crate::sampling::sample_cosine_hemisphere;
+use crate::sampling::{COS, SIN};
 use crate::shading::SurfacePoint;
 use crate::simd8::*;
 use glam::Vec3;
 use std::arch::x86_64::*;
-use std::f32::consts::FRAC_1_PI;
+use std::f32::consts::{FRAC_1_PI, FRAC_PI_4};
 
 /// Continuations waiting for [`finish`], eight to a chunk, lane by lane.
 #[derive(Clone, Debug, Default)]
@@ -27,12 +30,12 @@ pub struct Continuations {
 #[derive(Clone, Copy, Debug, Default)]
 struct Chunk {
     /// The surface point, its error bound and geometric normal (arriving
-    /// side), the lobe's normal, and the direction in the lobe's frame.
+    /// side), the lobe's normal, and the two numbers of the direction.
     p: [[f32; W]; 3],
     p_err: [[f32; W]; 3],
     ng: [[f32; W]; 3],
     n: [[f32; W]; 3],
-    v: [[f32; W]; 3],
+    u: [[f32; W]; 2],
 }
 
 impl Continuations {
@@ -47,9 +50,9 @@ impl Continuations {
     }
 
     /// Queues the continuation from `sp` of a diffuse lobe with normal `n`
-    /// in direction `v` of the lobe's frame.
+    /// in the direction `sample_cosine_hemisphere(u)` of the lobe's frame.
     #[inline]
-    pub fn push(&mut self, sp: &SurfacePoint, n: Vec3, v: Vec3) {
+    pub fn push(&mut self, sp: &SurfacePoint, n: Vec3, u: [f32; 2]) {
         let (chunk, lane) = (self.len / W, self.len % W);
         if chunk == self.chunks.len() {
             self.chunks.push(Chunk::default());
@@ -61,8 +64,9 @@ impl Continuations {
             c.p_err[a][lane] = sp.p_err[a];
             c.ng[a][lane] = sp.ng[a];
             c.n[a][lane] = n[a];
-            c.v[a][lane] = v[a];
         }
+        c.u[0][lane] = u[0];
+        c.u[1][lane] = u[1];
     }
 }
 
@@ -80,7 +84,7 @@ pub unsafe fn finish(c: &Continuations, out: &mut Vec<Option<(Ray, f32)>>) {
     for (k, ch) in c.chunks.iter().enumerate().take(c.len.div_ceil(W)) {
         let lanes = (c.len - k * W).min(W);
         let n = V3::load(&ch.n);
-        let v = V3::load(&ch.v);
+        let v = cosine_hemisphere(load8(&ch.u[0]), load8(&ch.u[1]));
         let ng = V3::load(&ch.ng);
         let zero = _mm256_setzero_ps();
         let one = _mm256_set1_ps(1.0);
@@ -115,5 +119,46 @@ pub unsafe fn finish(c: &Continuations, out: &mut Vec<Option<(Ray, f32)>>) {
             let at = |x: &[[f32; W]; 3]| Vec3::new(x[0][i], x[1][i], x[2][i]);
             *r = (ok >> i & 1 != 0).then(|| (Ray::new(at(&o), at(&wi)), pdfs[i]));
         }
+    }
+}
+
+/// [`sample_cosine_hemisphere`] in lanes, operation for operation.
+#[inline(always)]
+unsafe fn cosine_hemisphere(u0: __m256, u1: __m256) -> V3 {
+    let c = _mm256_set1_ps;
+    let (one, zero) = (c(1.0), _mm256_setzero_ps());
+    let ox = _mm256_sub_ps(_mm256_mul_ps(c(2.0), u0), one);
+    let oy = _mm256_sub_ps(_mm256_mul_ps(c(2.0), u1), one);
+    let centre = and(eq(ox, zero), eq(oy, zero));
+    let abs = |v: __m256| _mm256_andnot_ps(c(-0.0), v);
+    let wide = gt(abs(ox), abs(oy));
+    let r = _mm256_blendv_ps(oy, ox, wide);
+    let q = _mm256_div_ps(_mm256_blendv_ps(ox, oy, wide), r);
+    let x = _mm256_mul_ps(c(FRAC_PI_4), q);
+    // sin_cos_quarter(x)
+    let z = _mm256_mul_ps(x, x);
+    let poly = |k: [f32; 3]| {
+        _mm256_add_ps(
+            _mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(c(k[0]), z), c(k[1])), z),
+            c(k[2]),
+        )
+    };
+    let sin = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(poly(SIN), z), x), x);
+    let cos = _mm256_add_ps(
+        _mm256_sub_ps(
+            _mm256_mul_ps(_mm256_mul_ps(poly(COS), z), z),
+            _mm256_mul_ps(c(0.5), z),
+        ),
+        one,
+    );
+    let x = _mm256_mul_ps(r, _mm256_blendv_ps(sin, cos, wide));
+    let y = _mm256_mul_ps(r, _mm256_blendv_ps(cos, sin, wide));
+    let w = _mm256_sub_ps(_mm256_sub_ps(one, _mm256_mul_ps(x, x)), _mm256_mul_ps(y, y));
+    let zz = _mm256_and_ps(_mm256_sqrt_ps(w), gt(w, zero));
+    // The disk's centre: +z.
+    V3 {
+        x: _mm256_blendv_ps(x, zero, centre),
+        y: _mm256_blendv_ps(y, zero, centre),
+        z: _mm256_blendv_ps(zz, one, centre),
     }
 }

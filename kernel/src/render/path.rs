@@ -46,8 +46,6 @@ use super::{PixelRenderer, RenderStats};
 use crate::geometry::bvh4::prefetch_record;
 use crate::geometry::{spawn_ray, Hit, Intersector, OneAtATime, Ray};
 use crate::lights::{direct_samples_v, emitted, emitted_along, DirectStats, ShadowQueue};
-#[cfg(target_arch = "x86_64")]
-use crate::sampling::sample_cosine_hemisphere;
 use crate::sampling::{mix64, power_heuristic, r2, Rng};
 use crate::scene::Scene;
 use crate::shading::{Bsdf, LobeSet, SurfacePoint};
@@ -241,7 +239,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             else {
                 return false;
             };
-            conts.push(&sp, l.n, sample_cosine_hemisphere(u));
+            conts.push(&sp, l.n, u);
             p.pending = Some((l.albedo, sp.p));
             return false;
         }
