@@ -113,7 +113,7 @@ impl Pending {
     /// `false` (nothing queued) when the scalar code would give no sample
     /// for want of a triangle; a sample whose point cannot be drawn is
     /// queued and left dead by [`finish`].
-    #[inline]
+    #[inline(always)]
     pub fn queue(&mut self, lights: &Lights, li: usize, at: &At, u: [f32; 3], slot: u32) -> bool {
         let Some(&Light::Area {
             first,
