@@ -20,19 +20,19 @@
 //! The answers are [`LinearIntersector`]'s: triangles are considered in
 //! index order with the same shrinking limit (the best hit's `t`,
 //! inclusive) and the same tie rule (`wins_tie`). Every block is tested
-//! first, at the query's limit; a lane hit at a `t` beyond the limit reached since
-//! is rejected (the scalar test computes the same `t` and rejects it), and
-//! one at or within it is tested again by the scalar test at that limit,
-//! as the linear intersector tests it.
+//! first, at the query's limit; a lane's hit is then judged at the limit
+//! reached since by the scalar test's two range tests, the only steps of
+//! that test that read the limit (it computes the same values), as the
+//! linear intersector would test it there.
 //!
 //! [`Accel::for_render`](super::Accel::for_render) uses it for scenes of
 //! at most [`FLAT_UPTO`] triangles on CPUs with AVX-512 (sixteen lanes).
 //! Elsewhere those scenes keep their BVH: with AVX2 alone a block in two
 //! halves of eight was slower than the tree (docs/performance.md).
 
-use super::accel::{improves, intersect_record, Hit, Intersector, LinearIntersector};
+use super::accel::{improves, Hit, Intersector, LinearIntersector};
 use super::bvh4::Bvh8QIntersector;
-use super::triangle::{is_degenerate, ShearedRay, TriHit};
+use super::triangle::{is_degenerate, ShearedRay, TriHit, LOOSEN};
 use super::Ray;
 use formats::{TriInfo, Triangle};
 use glam::Vec3;
@@ -62,12 +62,25 @@ struct Block {
 
 /// What a block's lanes found where the scalar test hits lane `l`'s
 /// triangle (bit `l` of the mask [`x86::test`] returns): `t[l]` and
-/// barycentrics `b[.][l]`.
+/// barycentrics `b[.][l]`, and the scaled `t` and determinant the range
+/// test compared (for a smaller limit: [`accepts_at`]).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 struct Lanes {
     t: [f32; W],
     b: [[f32; W]; 3],
+    ts: [f32; W],
+    det: [f32; W],
+}
+
+/// Whether the scalar test, having hit a triangle at `t` (scaled `t`
+/// `ts`, determinant `det`) with some limit, hits it with the smaller
+/// `limit` too: the same operations as its two range tests, the only
+/// steps that read the limit.
+#[inline(always)]
+fn accepts_at(limit: f32, t: f32, ts: f32, det: f32) -> bool {
+    let loose = limit * det * LOOSEN;
+    !((det < 0.0 && ts < loose) || (det > 0.0 && ts > loose) || t > limit)
 }
 
 /// Tests every triangle, sixteen at a time (see the module docs).
@@ -165,25 +178,19 @@ impl<'a> FlatIntersector<'a> {
                 let l = m.trailing_zeros() as usize;
                 m &= m - 1;
                 let i = k * W + l;
-                // Safety: `test` wrote lane `l` of `t` and `b`, its bit
+                // Safety: `test` wrote lane `l` of every field, its bit
                 // being set in `mask`.
-                let (t, b) = unsafe {
-                    let ln = &*lanes;
-                    (ln.t[l], [ln.b[0][l], ln.b[1][l], ln.b[2][l]])
-                };
-                let h = if limit == t_max {
-                    TriHit { t, b }
-                } else if t > limit {
-                    // The scalar test at `limit` computes this `t` too,
-                    // and rejects it.
+                let ln = unsafe { &*lanes };
+                let t = ln.t[l];
+                // The limit may have shrunk since the lanes were tested:
+                // the scalar test at the new one computes the same values
+                // and decides by its range tests alone.
+                if limit != t_max && !accepts_at(limit, t, ln.ts[l], ln.det[l]) {
                     continue;
-                } else {
-                    // The limit has shrunk since the lanes were tested:
-                    // ask the scalar test at the new one.
-                    match intersect_record(&s, limit, &self.triangles[i]) {
-                        Some(h) => h,
-                        None => continue,
-                    }
+                }
+                let h = TriHit {
+                    t,
+                    b: [ln.b[0][l], ln.b[1][l], ln.b[2][l]],
                 };
                 if improves(self.order, best, h.t, i as u32) {
                     best = Some(Hit {
@@ -256,9 +263,6 @@ mod x86 {
     use crate::geometry::triangle::{EDGE_ABS, EDGE_REL};
     use std::arch::x86_64::*;
     use std::ptr::addr_of_mut;
-
-    /// 1 + 4 eps, the loosening of the scaled-`t` range test.
-    const LOOSEN: f32 = 1.0 + 4.0 * f32::EPSILON;
 
     /// The edge functions `x[i] y[j] - y[i] x[j]` for `(i, j)` = (1, 2),
     /// (2, 0), (0, 1), lane by lane: the scalar test's
@@ -374,6 +378,8 @@ mod x86 {
         let reject = early | !finite | lt(lim, t);
         let ahead = lt(zero, zs[0]) & lt(zero, zs[1]) & lt(zero, zs[2]);
         _mm512_store_ps(addr_of_mut!((*out).t).cast::<f32>(), t);
+        _mm512_store_ps(addr_of_mut!((*out).ts).cast::<f32>(), ts);
+        _mm512_store_ps(addr_of_mut!((*out).det).cast::<f32>(), det);
         for (i, e) in e.iter().enumerate() {
             _mm512_store_ps(
                 addr_of_mut!((*out).b[i]).cast::<f32>(),

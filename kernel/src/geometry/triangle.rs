@@ -101,6 +101,10 @@ impl ShearedRay {
     }
 }
 
+/// `1 + 4 eps`: how much the watertight test's range test on the scaled
+/// `t` is loosened (see [`intersect_sheared`]).
+pub(crate) const LOOSEN: f32 = 1.0 + 4.0 * f32::EPSILON;
+
 /// The relative part of [`edge_function`]'s certainty bound: `2u`, twice
 /// the unit roundoff of `f32`.
 pub(crate) const EDGE_REL: f32 = f32::EPSILON;
@@ -205,7 +209,7 @@ pub fn intersect_sheared(
     p1t.z *= r.sz;
     p2t.z *= r.sz;
     let t_scaled = e2.mul_add(p2t.z, e1.mul_add(p1t.z, e0 * p0t.z));
-    let loose = t_max * det * (1.0 + 4.0 * f32::EPSILON);
+    let loose = t_max * det * LOOSEN;
     if det < 0.0 && (t_scaled >= 0.0 || t_scaled < loose) {
         return None;
     }
