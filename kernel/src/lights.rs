@@ -48,6 +48,10 @@ pub struct Lights<'a> {
     /// unoccluded and no ray is traced for it.
     pub shadows: bool,
     emitters: Vec<EmitterGeom>,
+    /// What the AVX2 lanes read of each emitter triangle and its light,
+    /// column by column, for gathers by emitter index.
+    #[cfg(target_arch = "x86_64")]
+    columns: lanes::EmitterColumns,
 }
 
 /// One emitter triangle, ready to sample.
@@ -86,10 +90,12 @@ impl<'a> Lights<'a> {
                     n: cross.normalize_or_zero().as_vec3(),
                 }
             })
-            .collect();
+            .collect::<Vec<_>>();
         Lights {
             blob,
             shadows: blob.features.contains(formats::FeatureSet::SHADOWS),
+            #[cfg(target_arch = "x86_64")]
+            columns: lanes::EmitterColumns::new(blob, &emitters),
             emitters,
         }
     }

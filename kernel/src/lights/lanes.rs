@@ -19,7 +19,7 @@
 //! steps of the offsets are integer arithmetic on the bits), so the
 //! results are the same bit for bit: `render` tests compare the images.
 
-use super::{Lights, SHADOW_EPSILON};
+use super::{EmitterGeom, Lights, SHADOW_EPSILON};
 use crate::geometry::{gamma, Ray};
 use crate::sampling::{
     sample_cdf, sample_uniform_triangle, spherical_range_tans, SphericalTriangle,
@@ -27,6 +27,7 @@ use crate::sampling::{
 };
 use crate::shading::{Lobe, SurfacePoint};
 use crate::simd8::*;
+use formats::Blob;
 use formats::Light;
 use glam::DVec3;
 use glam::Vec3;
@@ -56,7 +57,10 @@ struct Chunk {
     ng: [[f32; W]; 3],
     albedo: [[f32; W]; 3],
     n: [[f32; W]; 3],
-    /// The emitter triangle, its front normal and area, and its light.
+    /// The emitter triangle, its front normal and area, and its light
+    /// (these and the other fields of the chosen triangle below are
+    /// gathered from [`EmitterColumns`] by `emitter` when the chunk is
+    /// finished; the rest is written when a sample is queued).
     v: [[[f32; W]; 3]; 3],
     n_light: [[f32; W]; 3],
     area: [f64; W],
@@ -75,6 +79,128 @@ struct Chunk {
     u: [[f32; W]; 2],
     /// All ones where the contribution is weighted against BSDF sampling.
     mis: [f32; W],
+}
+
+/// The emitter triangles as the lanes read them, one column per
+/// quantity, indexed by emitter (`Lights::emitters`): the triangle, its
+/// front normal, area, centroid, longest squared edge and edge cross
+/// product, and its light's radiance, attenuation and area. A chunk's
+/// lanes gather them by index ([`EmitterColumns::gather`]): one gather
+/// for eight samples where queueing them copied some thirty numbers per
+/// sample (a tenth of the Cornell box's time went to those stores).
+#[derive(Clone, Debug, Default)]
+pub struct EmitterColumns {
+    v: [[Vec<f32>; 3]; 3],
+    n: [Vec<f32>; 3],
+    radiance: [Vec<f32>; 3],
+    att: [Vec<f32>; 3],
+    light_area: Vec<f32>,
+    area: Vec<f64>,
+    centroid: [Vec<f64>; 3],
+    max_edge2: Vec<f64>,
+    cross: [Vec<f64>; 3],
+}
+
+impl EmitterColumns {
+    pub(super) fn new(blob: &Blob, emitters: &[EmitterGeom]) -> EmitterColumns {
+        let mut c = EmitterColumns::default();
+        let n = emitters.len();
+        // The light of each emitter triangle (the area lights' ranges).
+        let mut light = vec![None; n];
+        for l in &blob.manifest.lights {
+            if let &Light::Area { first, count, .. } = l {
+                let range = first as usize..(first as usize).saturating_add(count as usize);
+                for e in light.get_mut(range).into_iter().flatten() {
+                    *e = Some(l);
+                }
+            }
+        }
+        for (g, l) in emitters.iter().zip(light) {
+            let (radiance, att, light_area) = match l {
+                Some(&Light::Area {
+                    radiance,
+                    attenuation,
+                    area,
+                    ..
+                }) => (radiance, attenuation, area),
+                _ => ([0.0; 3], [0.0; 3], 0.0),
+            };
+            for a in 0..3 {
+                for j in 0..3 {
+                    c.v[j][a].push(g.v[j][a]);
+                }
+                c.n[a].push(g.n[a]);
+                c.radiance[a].push(radiance[a]);
+                c.att[a].push(att[a]);
+                c.centroid[a].push(g.setup.centroid[a]);
+                c.cross[a].push(g.cross[a]);
+            }
+            c.light_area.push(light_area);
+            c.area.push(g.area);
+            c.max_edge2.push(g.setup.max_edge2);
+        }
+        c
+    }
+
+    /// Fills the emitter fields of `ch`'s first `lanes` lanes from their
+    /// `emitter` indices (the other lanes get zeros).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2; the first `lanes` indices of `ch` must
+    /// be in bounds (`queue` checks them).
+    #[target_feature(enable = "avx2")]
+    unsafe fn gather(&self, ch: &mut Chunk, lanes: usize) {
+        let on: [i32; W] = std::array::from_fn(|i| if i < lanes { -1 } else { 0 });
+        let on = _mm256_loadu_si256(on.as_ptr().cast());
+        let idx = _mm256_and_si256(_mm256_loadu_si256(ch.emitter.as_ptr().cast()), on);
+        let g32 = |col: &[f32], out: &mut [f32; W]| {
+            let v = _mm256_mask_i32gather_ps::<4>(
+                _mm256_setzero_ps(),
+                col.as_ptr(),
+                idx,
+                _mm256_castsi256_ps(on),
+            );
+            _mm256_storeu_ps(out.as_mut_ptr(), v);
+        };
+        let (idx_lo, idx_hi) = (
+            _mm256_castsi256_si128(idx),
+            _mm256_extracti128_si256::<1>(idx),
+        );
+        let (on_lo, on_hi) = (
+            _mm256_cvtepi32_epi64(_mm256_castsi256_si128(on)),
+            _mm256_cvtepi32_epi64(_mm256_extracti128_si256::<1>(on)),
+        );
+        let g64 = |col: &[f64], out: &mut [f64; W]| {
+            let zero = _mm256_setzero_pd();
+            let lo = _mm256_mask_i32gather_pd::<8>(
+                zero,
+                col.as_ptr(),
+                idx_lo,
+                _mm256_castsi256_pd(on_lo),
+            );
+            let hi = _mm256_mask_i32gather_pd::<8>(
+                zero,
+                col.as_ptr(),
+                idx_hi,
+                _mm256_castsi256_pd(on_hi),
+            );
+            _mm256_storeu_pd(out.as_mut_ptr(), lo);
+            _mm256_storeu_pd(out.as_mut_ptr().add(4), hi);
+        };
+        for a in 0..3 {
+            for j in 0..3 {
+                g32(&self.v[j][a], &mut ch.v[j][a]);
+            }
+            g32(&self.n[a], &mut ch.n_light[a]);
+            g32(&self.radiance[a], &mut ch.radiance[a]);
+            g32(&self.att[a], &mut ch.att[a]);
+            g64(&self.centroid[a], &mut ch.centroid[a]);
+            g64(&self.cross[a], &mut ch.cross[a]);
+        }
+        g32(&self.light_area, &mut ch.light_area);
+        g64(&self.area, &mut ch.area);
+        g64(&self.max_edge2, &mut ch.max_edge2);
+    }
 }
 
 /// The points [`choose`] picks on a chunk's triangles: barycentrics, the
@@ -115,15 +241,7 @@ impl Pending {
     /// queued and left dead by [`finish`].
     #[inline(always)]
     pub fn queue(&mut self, lights: &Lights, li: usize, at: &At, u: [f32; 3], slot: u32) -> bool {
-        let Some(&Light::Area {
-            first,
-            count,
-            radiance,
-            attenuation,
-            area: light_area,
-            ..
-        }) = lights.blob.manifest.lights.get(li)
-        else {
+        let Some(&Light::Area { first, count, .. }) = lights.blob.manifest.lights.get(li) else {
             return false;
         };
         let Some(tris) = (first as usize..)
@@ -155,21 +273,10 @@ impl Pending {
             c.ng[a][lane] = sp.ng[a];
             c.albedo[a][lane] = at.lobe.albedo[a];
             c.n[a][lane] = at.lobe.n[a];
-            for (vk, gv) in c.v.iter_mut().zip(&g.v) {
-                vk[a][lane] = gv[a];
-            }
-            c.n_light[a][lane] = g.n[a];
-            c.radiance[a][lane] = radiance[a];
-            c.att[a][lane] = attenuation[a];
-            c.centroid[a][lane] = g.setup.centroid[a];
-            c.cross[a][lane] = g.cross[a];
         }
-        c.max_edge2[lane] = g.setup.max_edge2;
         c.emitter[lane] = first + k as u32;
         c.u[0][lane] = u[1];
         c.u[1][lane] = u[2];
-        c.area[lane] = g.area;
-        c.light_area[lane] = light_area;
         c.p_tri[lane] = p_tri;
         c.mis[lane] = if at.mis { ONES } else { 0.0 };
         true
@@ -186,7 +293,7 @@ impl Pending {
 /// The CPU must support AVX2.
 #[target_feature(enable = "avx2")]
 pub unsafe fn finish(
-    pending: &Pending,
+    pending: &mut Pending,
     lights: &Lights,
     rays: &mut [(Ray, f32)],
     contrib: &mut [Vec3],
@@ -195,11 +302,12 @@ pub unsafe fn finish(
     let mut guarded = 0;
     for (k, chunk) in pending
         .chunks
-        .iter()
+        .iter_mut()
         .enumerate()
         .take(pending.len.div_ceil(W))
     {
         let lanes = (pending.len - k * W).min(W);
+        lights.columns.gather(chunk, lanes);
         let chosen = choose(chunk, lanes, lights);
         guarded += finish_chunk(chunk, &chosen, lanes, rays, contrib, live);
     }

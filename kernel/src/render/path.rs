@@ -388,7 +388,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                 // Safety: `lanes` is set only where the CPU has AVX2.
                 stats.guarded += unsafe {
                     crate::lights::lanes::finish(
-                        &shadows.pending,
+                        &mut shadows.pending,
                         &self.scene.lights,
                         &mut shadows.rays,
                         &mut shadows.contrib,
