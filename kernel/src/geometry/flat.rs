@@ -270,7 +270,7 @@ mod x86 {
     /// its filter, and its exact `f64` fallback for the whole block when a
     /// lane needs it.
     #[inline(always)]
-    unsafe fn edges(x: &[__m512; 3], y: &[__m512; 3]) -> [__m512; 3] {
+    unsafe fn edges(x: &[__m512; 3], y: &[__m512; 3]) -> ([__m512; 3], bool) {
         let (rel, tiny) = (_mm512_set1_ps(EDGE_REL), _mm512_set1_ps(EDGE_ABS));
         let mut e = [_mm512_setzero_ps(); 3];
         let mut sure = [0; 3];
@@ -284,7 +284,8 @@ mod x86 {
             let p = _mm512_mul_ps(y[i], x[j]);
             e[k] = _mm512_add_ps(e[k], _mm512_fnmadd_ps(y[i], x[j], p));
         }
-        if sure[0] & sure[1] & sure[2] != 0xffff {
+        let all_sure = sure[0] & sure[1] & sure[2] == 0xffff;
+        if !all_sure {
             let low = |v: __m512| _mm512_cvtps_pd(_mm512_castps512_ps256(v));
             let high = |v: __m512| {
                 _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(
@@ -307,7 +308,7 @@ mod x86 {
                 e[k] = _mm512_mask_blend_ps(sure[k], exact, e[k]);
             }
         }
-        e
+        (e, all_sure)
     }
 
     /// The watertight test of a block's live lanes at `limit`: the mask of
@@ -347,11 +348,24 @@ mod x86 {
             x[j] = _mm512_fmadd_ps(sx, lz, lx);
             y[j] = _mm512_fmadd_ps(sy, lz, ly);
         }
-        let e = edges(&x, &y);
+        let (e, all_sure) = edges(&x, &y);
         let lt = |a, b| _mm512_cmp_ps_mask::<_CMP_LT_OQ>(a, b);
         let le = |a, b| _mm512_cmp_ps_mask::<_CMP_LE_OQ>(a, b);
-        let neg = lt(e[0], zero) | lt(e[1], zero) | lt(e[2], zero);
-        let pos = lt(zero, e[0]) | lt(zero, e[1]) | lt(zero, e[2]);
+        // Mixed signs (the ray misses), and a zero determinant. Where the
+        // filter vouched for every edge function, none is 0 or NaN, so
+        // the signs are mixed exactly where the sign bits differ, and
+        // three nonzero values of one sign do not sum to 0.
+        let mixed_or_flat = |det: __m512| {
+            if all_sure {
+                let bits = e.map(|v| _mm512_castps_si512(v));
+                let differ = _mm512_ternarylogic_epi32::<0x7e>(bits[0], bits[1], bits[2]);
+                _mm512_cmplt_epi32_mask(differ, _mm512_setzero_si512())
+            } else {
+                let neg = lt(e[0], zero) | lt(e[1], zero) | lt(e[2], zero);
+                let pos = lt(zero, e[0]) | lt(zero, e[1]) | lt(zero, e[2]);
+                (neg & pos) | _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(det, zero)
+            }
+        };
         let det = _mm512_add_ps(_mm512_add_ps(e[0], e[1]), e[2]);
         let zs = z.map(|z| _mm512_mul_ps(z, sz));
         let ts = _mm512_fmadd_ps(
@@ -361,10 +375,9 @@ mod x86 {
         );
         let lim = _mm512_set1_ps(limit);
         let loose = _mm512_mul_ps(_mm512_mul_ps(lim, det), _mm512_set1_ps(LOOSEN));
-        let eq = _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(det, zero);
         let neg_det = lt(det, zero) & (le(zero, ts) | lt(ts, loose));
         let pos_det = lt(zero, det) & (le(ts, zero) | lt(loose, ts));
-        let early = (neg & pos) | eq | neg_det | pos_det;
+        let early = mixed_or_flat(det) | neg_det | pos_det;
         if EARLY && !(early as u32) & b.live == 0 {
             // No lane is left for `t`: the division and the rest are
             // skipped (most blocks of a shadow ray end here).
