@@ -68,7 +68,7 @@ unsafe fn pick(is0: __m256, is1: __m256, a: __m256, b: __m256, c: __m256) -> __m
 /// filter, and its exact `f64` fallback for the whole triangle when a lane
 /// needs it.
 #[inline(always)]
-unsafe fn edges(x: &[__m256; 3], y: &[__m256; 3]) -> [__m256; 3] {
+unsafe fn edges(x: &[__m256; 3], y: &[__m256; 3]) -> ([__m256; 3], bool) {
     let abs = |v: __m256| _mm256_andnot_ps(_mm256_set1_ps(-0.0), v);
     let (rel, tiny) = (_mm256_set1_ps(EDGE_REL), _mm256_set1_ps(EDGE_ABS));
     let mut e = [_mm256_setzero_ps(); 3];
@@ -84,7 +84,8 @@ unsafe fn edges(x: &[__m256; 3], y: &[__m256; 3]) -> [__m256; 3] {
         e[k] = _mm256_add_ps(e[k], _mm256_fnmadd_ps(y[i], x[j], p));
     }
     let all = _mm256_and_ps(_mm256_and_ps(sure[0], sure[1]), sure[2]);
-    if _mm256_movemask_ps(all) != 0xff {
+    let all_sure = _mm256_movemask_ps(all) == 0xff;
+    if !all_sure {
         for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
             let lo = _mm256_cvtpd_ps(_mm256_sub_pd(
                 _mm256_mul_pd(low(x[i]), low(y[j])),
@@ -97,7 +98,7 @@ unsafe fn edges(x: &[__m256; 3], y: &[__m256; 3]) -> [__m256; 3] {
             e[k] = _mm256_blendv_ps(_mm256_set_m128(hi, lo), e[k], sure[k]);
         }
     }
-    e
+    (e, all_sure)
 }
 
 /// All ones where `bits` is set, as a float mask.
@@ -192,9 +193,7 @@ impl Lanes {
             y[j] = _mm256_fmadd_ps(self.sy, lz, ly);
         }
         // Edge functions, as the scalar test.
-        let e = edges(&x, &y);
-        let neg = _mm256_or_ps(_mm256_or_ps(lt(e[0], zero), lt(e[1], zero)), lt(e[2], zero));
-        let pos = _mm256_or_ps(_mm256_or_ps(lt(zero, e[0]), lt(zero, e[1])), lt(zero, e[2]));
+        let (e, all_sure) = edges(&x, &y);
         let det = _mm256_add_ps(_mm256_add_ps(e[0], e[1]), e[2]);
         let zs = [
             _mm256_mul_ps(z[0], self.sz),
@@ -210,13 +209,22 @@ impl Lanes {
             _mm256_mul_ps(limit, det),
             _mm256_set1_ps(1.0 + 4.0 * f32::EPSILON),
         );
-        let eq = _mm256_cmp_ps::<_CMP_EQ_OQ>(det, zero);
+        // Mixed signs, and a zero determinant; where the filter vouched
+        // for every edge function (none 0 or NaN), sign bits that differ,
+        // and a determinant that cannot be 0 (as the AVX-512 blocks).
+        let mixed_or_flat = if all_sure {
+            _mm256_or_ps(_mm256_xor_ps(e[0], e[1]), _mm256_xor_ps(e[1], e[2]))
+        } else {
+            let neg = _mm256_or_ps(_mm256_or_ps(lt(e[0], zero), lt(e[1], zero)), lt(e[2], zero));
+            let pos = _mm256_or_ps(_mm256_or_ps(lt(zero, e[0]), lt(zero, e[1])), lt(zero, e[2]));
+            _mm256_or_ps(
+                _mm256_and_ps(neg, pos),
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(det, zero),
+            )
+        };
         let neg_det = _mm256_and_ps(lt(det, zero), _mm256_or_ps(le(zero, ts), lt(ts, loose)));
         let pos_det = _mm256_and_ps(lt(zero, det), _mm256_or_ps(le(ts, zero), lt(loose, ts)));
-        let reject = _mm256_or_ps(
-            _mm256_or_ps(_mm256_and_ps(neg, pos), eq),
-            _mm256_or_ps(neg_det, pos_det),
-        );
+        let reject = _mm256_or_ps(mixed_or_flat, _mm256_or_ps(neg_det, pos_det));
         !(_mm256_movemask_ps(reject) as u32) & ALL
     }
 }
