@@ -211,9 +211,14 @@ impl LinearIntersector<'_> {
         let Some(sheared) = ShearedRay::new(ray) else {
             return false;
         };
-        self.triangles
-            .iter()
-            .any(|tri| intersect_record(&sheared, t_max, tri).is_some())
+        // A loop, not `Iterator::any`: its closure would be compiled
+        // without the caller's FMA (`with_fma`).
+        for tri in self.triangles {
+            if intersect_record(&sheared, t_max, tri).is_some() {
+                return true;
+            }
+        }
+        false
     }
 }
 
@@ -366,12 +371,11 @@ impl BvhIntersector<'_> {
             if slab.enter(node, t_max).is_some() {
                 if node.count > 0 {
                     let first = node.index as usize;
-                    let tris = &self.triangles[first..first + node.count as usize];
-                    if tris
-                        .iter()
-                        .any(|tri| intersect_record(&sheared, t_max, tri).is_some())
-                    {
-                        return true;
+                    // A loop: see `LinearIntersector::any`.
+                    for tri in &self.triangles[first..first + node.count as usize] {
+                        if intersect_record(&sheared, t_max, tri).is_some() {
+                            return true;
+                        }
                     }
                 } else {
                     if sp == STACK {
