@@ -150,7 +150,7 @@ pub(crate) fn edge_function(x1: f32, y1: f32, x2: f32, y2: f32) -> f32 {
 /// ray is translated to the origin, the axes are permuted so that the largest
 /// component of `|d|` is z, the triangle is sheared so that the ray points
 /// along +z, and the 2D edge functions decide. Their signs are exact
-/// ([`edge_function`]), so a ray through an edge shared by two triangles
+/// (`edge_function`), so a ray through an edge shared by two triangles
 /// hits at least one of them (no cracks). Both faces are hit; `t` is conservatively
 /// positive.
 #[inline]

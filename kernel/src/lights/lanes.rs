@@ -85,7 +85,7 @@ struct Chunk {
 /// quantity, indexed by emitter (`Lights::emitters`): the triangle, its
 /// front normal, area, centroid, longest squared edge and edge cross
 /// product, and its light's radiance, attenuation and area. A chunk's
-/// lanes gather them by index ([`EmitterColumns::gather`]): one gather
+/// lanes gather them by index (`EmitterColumns::gather`): one gather
 /// for eight samples where queueing them copied some thirty numbers per
 /// sample (a tenth of the Cornell box's time went to those stores).
 #[derive(Clone, Debug, Default)]
