@@ -210,16 +210,16 @@ pub fn render(blob: &Blob, opts: &RenderOptions) -> Result<RenderOutput, RenderE
     })
 }
 
-/// A renderer as the tile driver sees it: the values of a span of a row's
-/// pixels at once (so that their rays can be traced together).
+/// A renderer as the tile driver sees it: the values of a tile's pixels at
+/// once (so that their rays can be traced together).
 pub trait PixelRenderer: Sync {
-    /// Per-thread scratch space, reused from span to span.
+    /// Per-thread scratch space, reused from tile to tile.
     type Scratch: Default;
-    /// The values of pixels `xs` of row `y`, appended to `out` in order
-    /// (any values; the driver guards non-finite ones).
-    fn span(
+    /// The values of pixels `xs` of rows `ys`, appended to `out` row by
+    /// row (any values; the driver guards non-finite ones).
+    fn tile(
         &self,
-        y: u32,
+        ys: std::ops::Range<u32>,
         xs: std::ops::Range<u32>,
         scratch: &mut Self::Scratch,
         stats: &mut RenderStats,
@@ -256,9 +256,8 @@ pub fn render_tiles<R: PixelRenderer>(
         .map_init(R::Scratch::default, |scratch, &(x0, y0)| {
             let mut stats = RenderStats::default();
             let mut px = Vec::with_capacity((TILE * TILE) as usize);
-            for y in y0..(y0 + TILE).min(h) {
-                renderer.span(y, x0..(x0 + TILE).min(w), scratch, &mut stats, &mut px);
-            }
+            let (ys, xs) = (y0..(y0 + TILE).min(h), x0..(x0 + TILE).min(w));
+            renderer.tile(ys, xs, scratch, &mut stats, &mut px);
             for v in &mut px {
                 if !v.is_finite() {
                     stats.nonfinite_samples += 1;

@@ -32,8 +32,9 @@
 //! counted in full, and is `L` whatever the attenuation; emission reached
 //! from a surface is `L d^2 / att(d)`, as light sampling has it.
 //!
-//! **Wavefront.** The samples of a row span of a tile (up to 256 at a time)
-//! are traced together, round by round: the next ray of every live path in
+//! **Wavefront.** The samples of a tile (up to 1024 at a time: larger
+//! batches than a tile row's 256 took 3% off the Cornell box) are traced
+//! together, round by round: the next ray of every live path in
 //! one batch query ([`Intersector::closest_hits`], which interleaves rays
 //! on scenes large enough to wait on memory), the records of every hit
 //! prefetched, every path shaded (its light samples queued with their
@@ -482,7 +483,7 @@ pub struct Path {
     pending: Option<(Vec3, Vec3)>,
 }
 
-/// A thread's buffers for [`PathTracer`], reused from span to span.
+/// A thread's buffers for [`PathTracer`], reused from tile to tile.
 #[derive(Clone, Debug, Default)]
 pub struct PathScratch {
     bsdf: Bsdf,
@@ -531,16 +532,16 @@ fn lanes_available() -> bool {
 /// prefetches nodes above the same size).
 const PREFETCH_FROM: usize = 16 * 1024;
 
-/// Paths traced together at most (a span's samples are cut into batches
+/// Paths traced together at most (a tile's samples are cut into batches
 /// of this many).
-const WAVEFRONT: usize = 256;
+const WAVEFRONT: usize = 1024;
 
 impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
     type Scratch = PathScratch;
 
-    fn span(
+    fn tile(
         &self,
-        y: u32,
+        ys: std::ops::Range<u32>,
         xs: std::ops::Range<u32>,
         scratch: &mut PathScratch,
         stats: &mut RenderStats,
@@ -550,25 +551,29 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
         let spp = self.config.spp;
         let width = s.camera.width() as u64;
         let seed = self.seed;
-        // Samples in pixel order, then sample order: (x, pixel, offset, k),
-        // with the pixel's R2 rotation `offset`.
-        let mut jobs = xs
+        // Samples in pixel order (row by row), then sample order: (x, y,
+        // index in the tile, pixel, offset, k), with the pixel's R2
+        // rotation `offset`.
+        let w = xs.len();
+        let mut jobs = ys
             .clone()
-            .flat_map(|x| {
+            .flat_map(|y| xs.clone().map(move |x| (x, y)))
+            .enumerate()
+            .flat_map(|(i, (x, y))| {
                 let pixel = y as u64 * width + x as u64;
                 let key = mix64(mix64(seed ^ 0xc0ffee) ^ pixel);
                 let offset = [
                     (key >> 40) as f32 * (1.0 / (1u64 << 24) as f32),
                     ((key >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32),
                 ];
-                (0..spp).map(move |k| (x, pixel, offset, k))
+                (0..spp).map(move |k| (x, y, i, pixel, offset, k))
             })
             .peekable();
-        let mut sums: Vec<Vec3> = vec![Vec3::ZERO; xs.len()];
+        let mut sums: Vec<Vec3> = vec![Vec3::ZERO; w * ys.len()];
         while jobs.peek().is_some() {
             scratch.paths.clear();
             let mut owners = Vec::with_capacity(WAVEFRONT);
-            for (x, pixel, offset, k) in jobs.by_ref().take(WAVEFRONT) {
+            for (x, y, i, pixel, offset, k) in jobs.by_ref().take(WAVEFRONT) {
                 let ray = if self.config.jitter {
                     let j = r2(k, offset);
                     s.camera.ray(x as f64 + j[0] as f64, y as f64 + j[1] as f64)
@@ -587,7 +592,7 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
                     direct: None,
                     pending: None,
                 });
-                owners.push((x - xs.start) as usize);
+                owners.push(i);
             }
             self.trace_paths(scratch, stats);
             for (p, &o) in scratch.paths.iter().zip(&owners) {
