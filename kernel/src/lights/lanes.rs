@@ -22,8 +22,7 @@
 use super::{EmitterGeom, Lights, SHADOW_EPSILON};
 use crate::geometry::{gamma, Ray};
 use crate::sampling::{
-    sample_cdf, sample_uniform_triangle, spherical_range_tans, SphericalTriangle,
-    MIN_SPHERICAL_SAMPLE_AREA,
+    sample_cdf, spherical_range_tans, SphericalTriangle, MIN_SPHERICAL_SAMPLE_AREA,
 };
 use crate::shading::{Lobe, SurfacePoint};
 use crate::simd8::*;
@@ -332,33 +331,44 @@ unsafe fn choose(ch: &Chunk, lanes: usize, lights: &Lights) -> Chosen {
         bary: [[0.0; W]; 3],
         omega: [f64::NAN; W],
         sph: [0.0; W],
-        alive: 0,
+        alive: (1u32 << lanes) - 1,
     };
-    for i in 0..lanes {
-        let u = [ch.u[0][i], ch.u[1][i]];
-        let by_solid_angle = if spherical >> i & 1 != 0 {
-            let g = &lights.emitters[ch.emitter[i] as usize];
-            let p = DVec3::new(ch.p[0][i] as f64, ch.p[1][i] as f64, ch.p[2][i] as f64);
-            let s = SphericalTriangle::new(g.dv, p);
-            (s.omega > 0.0).then_some(s)
-        } else {
-            None
-        };
-        let bary = match by_solid_angle {
-            Some(s) => match s.sample(u) {
-                Some(b) => {
-                    c.omega[i] = s.omega;
-                    c.sph[i] = ONES;
-                    b
-                }
-                None => continue,
-            },
-            None => sample_uniform_triangle(u),
-        };
-        for (lane, b) in c.bary.iter_mut().zip(bary) {
-            lane[i] = b;
+    // By area, every lane: sample_uniform_triangle in lanes, its branch a
+    // blend.
+    let (u0, u1) = (load8(&ch.u[0]), load8(&ch.u[1]));
+    let two = _mm256_set1_ps(2.0);
+    let first = lt(u0, u1);
+    let h0 = _mm256_div_ps(u0, two);
+    let h1 = _mm256_div_ps(u1, two);
+    let b0 = _mm256_blendv_ps(_mm256_sub_ps(u0, h1), h0, first);
+    let b1 = _mm256_blendv_ps(h1, _mm256_sub_ps(u1, h0), first);
+    let b2 = _mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(1.0), b0), b1);
+    for (lane, b) in c.bary.iter_mut().zip([b0, b1, b2]) {
+        _mm256_storeu_ps(lane.as_mut_ptr(), b);
+    }
+    // By solid angle, the few lanes `solid_angle_half` picked, one at a
+    // time (a lane whose spherical triangle has no area keeps its point
+    // by area; one whose sample fails has none).
+    let mut m = spherical & c.alive;
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        m &= m - 1;
+        let g = &lights.emitters[ch.emitter[i] as usize];
+        let p = DVec3::new(ch.p[0][i] as f64, ch.p[1][i] as f64, ch.p[2][i] as f64);
+        let s = SphericalTriangle::new(g.dv, p);
+        if s.omega <= 0.0 || s.omega.is_nan() {
+            continue;
         }
-        c.alive |= 1 << i;
+        match s.sample([ch.u[0][i], ch.u[1][i]]) {
+            Some(b) => {
+                c.omega[i] = s.omega;
+                c.sph[i] = ONES;
+                for (lane, b) in c.bary.iter_mut().zip(b) {
+                    lane[i] = b;
+                }
+            }
+            None => c.alive &= !(1 << i),
+        }
     }
     c
 }
