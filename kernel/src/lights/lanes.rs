@@ -104,7 +104,9 @@ impl EmitterColumns {
     pub(super) fn new(blob: &Blob, emitters: &[EmitterGeom]) -> EmitterColumns {
         let mut c = EmitterColumns::default();
         let n = emitters.len();
-        // The light of each emitter triangle (the area lights' ranges).
+        // The light of each emitter triangle (the area lights' ranges,
+        // disjoint: `Blob::parse` checks that each triangle of a light's
+        // range is that light's).
         let mut light = vec![None; n];
         for l in &blob.manifest.lights {
             if let &Light::Area { first, count, .. } = l {
