@@ -466,6 +466,21 @@ pub struct Materials<'a> {
     blob: &'a Blob<'a>,
     paths: Vec<Vec<LeafPath>>,
     textures: Vec<Texture<'a>>,
+    /// Per material: the albedo of its one diffuse lobe where that is all
+    /// it is, with a constant albedo and no map (what `bsdf_in` would
+    /// resolve it to, for the variants that can take the short way).
+    constant_diffuse: Vec<Option<Vec3>>,
+}
+
+/// A constant albedo as materials use it: negative components clamped to
+/// 0, black if not finite.
+fn constant_color(v: [f32; 3]) -> Vec3 {
+    let v = Vec3::from_array(v);
+    if v.is_finite() {
+        v.max(Vec3::ZERO)
+    } else {
+        Vec3::ZERO
+    }
 }
 
 impl<'a> Materials<'a> {
@@ -482,10 +497,26 @@ impl<'a> Materials<'a> {
             .iter()
             .map(|d| Texture::new(d, blob.texels))
             .collect();
+        let constant_diffuse = blob
+            .manifest
+            .materials
+            .iter()
+            .zip(&paths)
+            .map(|(mat, paths): (_, &Vec<LeafPath>)| match paths.as_slice() {
+                [p] if p.maps.is_empty() => match mat.nodes.get(p.leaf as usize) {
+                    Some(BsdfNode::Diffuse {
+                        albedo: ColorSource::Const(v),
+                    }) => Some(constant_color(*v)),
+                    _ => None,
+                },
+                _ => None,
+            })
+            .collect();
         Ok(Materials {
             blob,
             paths,
             textures,
+            constant_diffuse,
         })
     }
 
@@ -506,6 +537,21 @@ impl<'a> Materials<'a> {
     pub fn bsdf_in<V: Variant>(&self, sp: &SurfacePoint, out: &mut Bsdf) {
         out.lobes.clear();
         let m = sp.material as usize;
+        // The short way: one diffuse lobe of constant albedo, no map (the
+        // same lobe as the loop below gives it).
+        if V::SINGLE_DIFFUSE && !V::MAPS {
+            if let Some(&Some(albedo)) = self.constant_diffuse.get(m) {
+                if albedo != Vec3::ZERO {
+                    let side = if sp.front { 1.0 } else { -1.0 };
+                    out.lobes.push(Lobe {
+                        kind: LobeKind::Diffuse,
+                        albedo,
+                        n: side * sp.frame.n,
+                    });
+                }
+                return;
+            }
+        }
         let (Some(mat), Some(paths)) = (self.blob.manifest.materials.get(m), self.paths.get(m))
         else {
             return;
@@ -555,7 +601,7 @@ impl<'a> Materials<'a> {
 
     fn color(&self, c: &ColorSource, uv: Vec2) -> Vec3 {
         let v = match c {
-            ColorSource::Const(v) => Vec3::from_array(*v),
+            ColorSource::Const(v) => return constant_color(*v),
             ColorSource::Texture { texture } => self
                 .texture(*texture)
                 .map_or(Vec3::ZERO, |t| t.lookup(uv).truncate()),
