@@ -112,11 +112,19 @@ pub(crate) fn wins_tie(order: &[TriInfo], a: u32, b: u32) -> bool {
     }
 }
 
-/// Whether a hit at `t` on triangle `i` replaces `best` as the closest
-/// hit: it is nearer, or as near and wins the tie ([`wins_tie`]).
+/// Makes the hit `h` on triangle `i` the closest hit `best` where it is
+/// nearer, or as near and wins the tie ([`wins_tie`]); whether it did.
 #[inline(always)]
-pub(crate) fn improves(order: &[TriInfo], best: Option<Hit>, t: f32, i: u32) -> bool {
-    best.is_none_or(|b| t < b.t || (t == b.t && wins_tie(order, i, b.tri)))
+pub(crate) fn keep_closest(order: &[TriInfo], best: &mut Option<Hit>, h: TriHit, i: u32) -> bool {
+    let closer = best.is_none_or(|b| h.t < b.t || (h.t == b.t && wins_tie(order, i, b.tri)));
+    if closer {
+        *best = Some(Hit {
+            t: h.t,
+            b: h.b,
+            tri: i,
+        });
+    }
+    closer
 }
 
 /// The watertight test of a blob triangle record.
@@ -193,12 +201,7 @@ impl LinearIntersector<'_> {
         for (i, tri) in self.triangles.iter().enumerate() {
             if let Some(h) = intersect_record(&sheared, limit, tri) {
                 // Strictly closer only: an equal t keeps the lower index.
-                if improves(self.order, best, h.t, i as u32) {
-                    best = Some(Hit {
-                        t: h.t,
-                        b: h.b,
-                        tri: i as u32,
-                    });
+                if keep_closest(self.order, &mut best, h, i as u32) {
                     limit = h.t;
                 }
             }
@@ -307,12 +310,7 @@ impl BvhIntersector<'_> {
                 let first = node.index as usize;
                 for i in first..first + node.count as usize {
                     if let Some(h) = intersect_record(&sheared, limit, &self.triangles[i]) {
-                        if improves(self.order, best, h.t, i as u32) {
-                            best = Some(Hit {
-                                t: h.t,
-                                b: h.b,
-                                tri: i as u32,
-                            });
+                        if keep_closest(self.order, &mut best, h, i as u32) {
                             limit = h.t;
                         }
                     }

@@ -41,7 +41,7 @@
 //! tied triangle that wins it, in a box visited later, is still tested and
 //! then wins the `(t, order)` comparison.
 
-use super::accel::{improves, intersect_record, Hit, Intersector, LinearIntersector};
+use super::accel::{intersect_record, keep_closest, Hit, Intersector, LinearIntersector};
 use super::triangle::{ShearedRay, TriHit};
 use super::{gamma, Ray};
 use formats::{Bvh4Node, Bvh4QNode, Bvh8QNode, Triangle};
@@ -956,12 +956,7 @@ impl<B: ChildBoxes, N: WideNode> Walk for ClosestWalk<'_, '_, B, N> {
                 let Some(h) = intersect_record(&self.sheared, self.tri_limit, tri) else {
                     continue;
                 };
-                if improves(bvh.order, self.best, h.t, i) {
-                    self.best = Some(Hit {
-                        t: h.t,
-                        b: h.b,
-                        tri: i,
-                    });
+                if keep_closest(bvh.order, &mut self.best, h, i) {
                     self.tri_limit = self.t_max.min(h.t * LOOSE);
                     self.cull = self.tri_limit * LOOSE;
                 }

@@ -30,7 +30,7 @@
 //! Elsewhere those scenes keep their BVH: with AVX2 alone a block in two
 //! halves of eight was slower than the tree (docs/performance.md).
 
-use super::accel::{improves, Hit, Intersector, LinearIntersector};
+use super::accel::{keep_closest, Hit, Intersector, LinearIntersector};
 use super::bvh4::Bvh8QIntersector;
 use super::triangle::{is_degenerate, ShearedRay, TriHit, LOOSEN};
 use super::Ray;
@@ -192,12 +192,7 @@ impl<'a> FlatIntersector<'a> {
                     t,
                     b: [ln.b[0][l], ln.b[1][l], ln.b[2][l]],
                 };
-                if improves(self.order, best, h.t, i as u32) {
-                    best = Some(Hit {
-                        t: h.t,
-                        b: h.b,
-                        tri: i as u32,
-                    });
+                if keep_closest(self.order, &mut best, h, i as u32) {
                     limit = h.t;
                 }
             }
@@ -276,13 +271,10 @@ mod x86 {
         let mut sure = [0; 3];
         for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
             let p = _mm512_mul_ps(y[i], x[j]);
-            e[k] = _mm512_fmsub_ps(x[i], y[j], p);
+            let f = _mm512_fmsub_ps(x[i], y[j], p);
             let bound = _mm512_fmadd_ps(_mm512_abs_ps(p), rel, tiny);
-            sure[k] = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(_mm512_abs_ps(e[k]), bound);
-        }
-        for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
-            let p = _mm512_mul_ps(y[i], x[j]);
-            e[k] = _mm512_add_ps(e[k], _mm512_fnmadd_ps(y[i], x[j], p));
+            sure[k] = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(_mm512_abs_ps(f), bound);
+            e[k] = _mm512_add_ps(f, _mm512_fnmadd_ps(y[i], x[j], p));
         }
         let all_sure = sure[0] & sure[1] & sure[2] == 0xffff;
         if !all_sure {

@@ -131,8 +131,9 @@ pub(crate) const EDGE_ABS: f32 = 2.0 * f32::MIN_POSITIVE;
 /// edge before) cost about twelve in SIMD lanes; every implementation
 /// (this one, the AVX2 packets, the AVX-512 blocks) takes the same steps,
 /// so all give the same bits. `mul_add` is one instruction where FMA is
-/// enabled (the SIMD entry points) and glibc's correctly rounded `fmaf`
-/// elsewhere: the same result either way.
+/// enabled (the SIMD entry points and the FMA copies of `accel`'s
+/// intersectors) and a correctly rounded `fmaf` call elsewhere: the same
+/// result either way.
 #[inline(always)]
 pub(crate) fn edge_function(x1: f32, y1: f32, x2: f32, y2: f32) -> f32 {
     let p = y1 * x2;

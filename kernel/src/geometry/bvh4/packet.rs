@@ -25,8 +25,8 @@
 
 use super::{Hit, Ray, ShearedRay, TriHit, Triangle, Wide4Intersector, WideNode, FAR_SCALE};
 use super::{LOOSE, STACK};
-use crate::geometry::accel::{improves, intersect_record};
-use crate::geometry::triangle::{EDGE_ABS, EDGE_REL};
+use crate::geometry::accel::{intersect_record, keep_closest};
+use crate::geometry::triangle::{EDGE_ABS, EDGE_REL, LOOSEN};
 use crate::simd8::{high, le, load8, low, lt};
 use glam::Vec3;
 use std::arch::x86_64::*;
@@ -75,13 +75,10 @@ unsafe fn edges(x: &[__m256; 3], y: &[__m256; 3]) -> ([__m256; 3], bool) {
     let mut sure = [_mm256_setzero_ps(); 3];
     for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
         let p = _mm256_mul_ps(y[i], x[j]);
-        e[k] = _mm256_fmsub_ps(x[i], y[j], p);
+        let f = _mm256_fmsub_ps(x[i], y[j], p);
         let bound = _mm256_fmadd_ps(abs(p), rel, tiny);
-        sure[k] = _mm256_cmp_ps::<_CMP_GT_OQ>(abs(e[k]), bound);
-    }
-    for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
-        let p = _mm256_mul_ps(y[i], x[j]);
-        e[k] = _mm256_add_ps(e[k], _mm256_fnmadd_ps(y[i], x[j], p));
+        sure[k] = _mm256_cmp_ps::<_CMP_GT_OQ>(abs(f), bound);
+        e[k] = _mm256_add_ps(f, _mm256_fnmadd_ps(y[i], x[j], p));
     }
     let all = _mm256_and_ps(_mm256_and_ps(sure[0], sure[1]), sure[2]);
     let all_sure = _mm256_movemask_ps(all) == 0xff;
@@ -205,10 +202,7 @@ impl Lanes {
             zs[2],
             _mm256_fmadd_ps(e[1], zs[1], _mm256_mul_ps(e[0], zs[0])),
         );
-        let loose = _mm256_mul_ps(
-            _mm256_mul_ps(limit, det),
-            _mm256_set1_ps(1.0 + 4.0 * f32::EPSILON),
-        );
+        let loose = _mm256_mul_ps(_mm256_mul_ps(limit, det), _mm256_set1_ps(LOOSEN));
         // Mixed signs, and a zero determinant; where the filter vouched
         // for every edge function (none 0 or NaN), sign bits that differ,
         // and a determinant that cannot be 0 (as the AVX-512 blocks).
@@ -289,12 +283,7 @@ impl Query for Closest<'_> {
 
     #[inline(always)]
     fn hit(&mut self, l: usize, h: TriHit, i: u32) -> bool {
-        if improves(self.order, self.best[l], h.t, i) {
-            self.best[l] = Some(Hit {
-                t: h.t,
-                b: h.b,
-                tri: i,
-            });
+        if keep_closest(self.order, &mut self.best[l], h, i) {
             self.limit[l] = self.t_max[l].min(h.t * LOOSE);
             self.cull[l] = self.limit[l] * LOOSE;
         }
