@@ -472,10 +472,9 @@ pub struct Materials<'a> {
     constant_diffuse: Vec<Option<Vec3>>,
 }
 
-/// A constant albedo as materials use it: negative components clamped to
-/// 0, black if not finite.
-fn constant_color(v: [f32; 3]) -> Vec3 {
-    let v = Vec3::from_array(v);
+/// An albedo as materials use it, constant or looked up: negative
+/// components clamped to 0, black if not finite.
+fn albedo_value(v: Vec3) -> Vec3 {
     if v.is_finite() {
         v.max(Vec3::ZERO)
     } else {
@@ -506,7 +505,7 @@ impl<'a> Materials<'a> {
                 [p] if p.maps.is_empty() => match mat.nodes.get(p.leaf as usize) {
                     Some(BsdfNode::Diffuse {
                         albedo: ColorSource::Const(v),
-                    }) => Some(constant_color(*v)),
+                    }) => Some(albedo_value(Vec3::from_array(*v))),
                     _ => None,
                 },
                 _ => None,
@@ -600,17 +599,12 @@ impl<'a> Materials<'a> {
     }
 
     fn color(&self, c: &ColorSource, uv: Vec2) -> Vec3 {
-        let v = match c {
-            ColorSource::Const(v) => return constant_color(*v),
+        albedo_value(match c {
+            ColorSource::Const(v) => Vec3::from_array(*v),
             ColorSource::Texture { texture } => self
                 .texture(*texture)
                 .map_or(Vec3::ZERO, |t| t.lookup(uv).truncate()),
-        };
-        if v.is_finite() {
-            v.max(Vec3::ZERO)
-        } else {
-            Vec3::ZERO
-        }
+        })
     }
 
     fn scalar(&self, s: &ScalarSource, uv: Vec2) -> f32 {
