@@ -33,8 +33,8 @@ use glam::Vec3;
 use std::arch::x86_64::*;
 use std::f32::consts::FRAC_1_PI;
 
-/// Area-light samples whose point on the light is chosen, waiting for
-/// [`finish`]: eight to a chunk, stored lane by lane so that `finish`
+/// Area-light samples whose triangle is chosen, waiting for [`finish`]
+/// to pick the point on it and the rest: eight to a chunk, stored lane by lane so that `finish`
 /// loads each quantity of eight samples at once.
 #[derive(Clone, Debug, Default)]
 pub struct Pending {
@@ -85,8 +85,8 @@ struct Chunk {
 /// front normal, area, centroid, longest squared edge and edge cross
 /// product, and its light's radiance, attenuation and area. A chunk's
 /// lanes gather them by index (`EmitterColumns::gather`): one gather
-/// for eight samples where queueing them copied some thirty numbers per
-/// sample (a tenth of the Cornell box's time went to those stores).
+/// for eight samples where queueing copied these thirty numbers per
+/// sample (the gathers took 3% off the Cornell box's render).
 #[derive(Clone, Debug, Default)]
 pub struct EmitterColumns {
     v: [[Vec<f32>; 3]; 3],
