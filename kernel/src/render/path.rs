@@ -241,7 +241,11 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                 return false;
             };
             conts.push(&sp, l.n, u);
-            p.pending = Some((l.albedo, sp.p));
+            // Field by field: a tuple built on the stack and copied was
+            // read back across two stores (a store-forwarding stall).
+            p.pending = true;
+            p.pending_albedo = l.albedo;
+            p.pending_at = sp.p;
             return false;
         }
         let Some(bs) = bsdf.sample_v::<V>(cfg.continuation, sp.wo, sp.ng, u_lobe, u) else {
@@ -369,9 +373,10 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                 let mut k = 0;
                 for &i in live.iter() {
                     let p = &mut paths[i as usize];
-                    let Some((albedo, at)) = p.pending.take() else {
+                    if !std::mem::take(&mut p.pending) {
                         continue;
-                    };
+                    }
+                    let (albedo, at) = (p.pending_albedo, p.pending_at);
                     let cont = cont_rays[k];
                     k += 1;
                     let Some((ray, pdf)) = cont else {
@@ -480,7 +485,9 @@ pub struct Path {
     direct: Option<(Vec3, u32, u32)>,
     /// A continuation queued for lanes: the lobe's weight and the surface
     /// point it leaves from.
-    pending: Option<(Vec3, Vec3)>,
+    pending: bool,
+    pending_albedo: Vec3,
+    pending_at: Vec3,
 }
 
 /// A thread's buffers for [`PathTracer`], reused from tile to tile.
@@ -590,7 +597,9 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
                     prev_p: ray.o,
                     depth: 0,
                     direct: None,
-                    pending: None,
+                    pending: false,
+                    pending_albedo: Vec3::ZERO,
+                    pending_at: Vec3::ZERO,
                 });
                 owners.push(i);
             }
