@@ -208,10 +208,40 @@ impl<'a> FlatIntersector<'a> {
         };
         let r = LaneRay::new(&s);
         let mut lanes = MaybeUninit::<Lanes>::uninit();
-        // Safety: as in `closest`.
-        self.blocks
-            .iter()
-            .any(|block| unsafe { x86::test::<true>(&r, block, t_max, lanes.as_mut_ptr()) } != 0)
+        // A plain loop: `Iterator::any`'s closure would be compiled
+        // without the caller's target features wherever it is not inlined.
+        for block in &self.blocks {
+            // Safety: as in `closest`.
+            if unsafe { x86::test::<true>(&r, block, t_max, lanes.as_mut_ptr()) } != 0 {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// For each ray with `live` set whether anything is hit (as
+    /// [`Intersector::any_hits`]), and `true` for the others, which are
+    /// not traced: a wavefront's shadow rays, some of whose entries hold
+    /// no sample, without copying the others out first. Returns the rays
+    /// traced.
+    pub fn blocked(&self, rays: &[(Ray, f32)], live: &[bool], out: &mut [bool]) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        // Safety: a `FlatIntersector` exists only where the CPU has
+        // AVX-512 F (`new` checks it).
+        unsafe {
+            x86::blocked(self, rays, live, out)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let mut traced = 0;
+            for (((ray, t_max), &l), o) in rays.iter().zip(live).zip(out) {
+                *o = !l || {
+                    traced += 1;
+                    self.any_hit(ray, *t_max)
+                };
+            }
+            traced
+        }
     }
 
     /// The same answers, one triangle at a time (for tests).
@@ -259,6 +289,47 @@ mod x86 {
     use std::arch::x86_64::*;
     use std::ptr::addr_of_mut;
 
+    // Helpers as functions, not closures: a closure is compiled without
+    // the caller's target features wherever LLVM does not inline it (then
+    // every intrinsic in it is a call), and it declined to in a larger
+    // caller. Functions marked `inline(always)` are always inlined.
+    #[inline(always)]
+    unsafe fn lt(a: __m512, b: __m512) -> __mmask16 {
+        _mm512_cmp_ps_mask::<_CMP_LT_OQ>(a, b)
+    }
+
+    #[inline(always)]
+    unsafe fn le(a: __m512, b: __m512) -> __mmask16 {
+        _mm512_cmp_ps_mask::<_CMP_LE_OQ>(a, b)
+    }
+
+    #[inline(always)]
+    unsafe fn c(x: f32) -> __m512 {
+        _mm512_set1_ps(x)
+    }
+
+    /// Lanes 0-7 and 8-15 as `f64`.
+    #[inline(always)]
+    unsafe fn low(v: __m512) -> __m512d {
+        _mm512_cvtps_pd(_mm512_castps512_ps256(v))
+    }
+
+    #[inline(always)]
+    unsafe fn high(v: __m512) -> __m512d {
+        _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(
+            _mm512_castps_pd(v),
+        )))
+    }
+
+    /// The largest magnitude of three lanes' values.
+    #[inline(always)]
+    unsafe fn max3(v: [__m512; 3]) -> __m512 {
+        _mm512_max_ps(
+            _mm512_abs_ps(v[0]),
+            _mm512_max_ps(_mm512_abs_ps(v[1]), _mm512_abs_ps(v[2])),
+        )
+    }
+
     /// The edge functions `x[i] y[j] - y[i] x[j]` for `(i, j)` = (1, 2),
     /// (2, 0), (0, 1), lane by lane: the scalar test's
     /// [`edge_function`](crate::geometry::triangle::edge_function), with
@@ -278,12 +349,6 @@ mod x86 {
         }
         let all_sure = sure[0] & sure[1] & sure[2] == 0xffff;
         if !all_sure {
-            let low = |v: __m512| _mm512_cvtps_pd(_mm512_castps512_ps256(v));
-            let high = |v: __m512| {
-                _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(
-                    _mm512_castps_pd(v),
-                )))
-            };
             for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
                 let lo = _mm512_cvtpd_ps(_mm512_sub_pd(
                     _mm512_mul_pd(low(x[i]), low(y[j])),
@@ -317,7 +382,6 @@ mod x86 {
         out: *mut Lanes,
     ) -> u32 {
         let zero = _mm512_setzero_ps();
-        let row = |j: usize, a: usize| _mm512_load_ps(b.v[j][a].as_ptr());
         let (ox, oy, oz) = (
             _mm512_set1_ps(r.o[0]),
             _mm512_set1_ps(r.o[1]),
@@ -333,33 +397,36 @@ mod x86 {
         let mut y = [zero; 3];
         let mut z = [zero; 3];
         for j in 0..3 {
-            let lx = _mm512_sub_ps(row(j, kx), ox);
-            let ly = _mm512_sub_ps(row(j, ky), oy);
-            let lz = _mm512_sub_ps(row(j, kz), oz);
+            let lx = _mm512_sub_ps(_mm512_load_ps(b.v[j][kx].as_ptr()), ox);
+            let ly = _mm512_sub_ps(_mm512_load_ps(b.v[j][ky].as_ptr()), oy);
+            let lz = _mm512_sub_ps(_mm512_load_ps(b.v[j][kz].as_ptr()), oz);
             z[j] = lz;
             x[j] = _mm512_fmadd_ps(sx, lz, lx);
             y[j] = _mm512_fmadd_ps(sy, lz, ly);
         }
         let (e, all_sure) = edges(&x, &y);
-        let lt = |a, b| _mm512_cmp_ps_mask::<_CMP_LT_OQ>(a, b);
-        let le = |a, b| _mm512_cmp_ps_mask::<_CMP_LE_OQ>(a, b);
         // Mixed signs (the ray misses), and a zero determinant. Where the
         // filter vouched for every edge function, none is 0 or NaN, so
         // the signs are mixed exactly where the sign bits differ, and
         // three nonzero values of one sign do not sum to 0.
-        let mixed_or_flat = |det: __m512| {
-            if all_sure {
-                let bits = e.map(|v| _mm512_castps_si512(v));
-                let differ = _mm512_ternarylogic_epi32::<0x7e>(bits[0], bits[1], bits[2]);
-                _mm512_cmplt_epi32_mask(differ, _mm512_setzero_si512())
-            } else {
-                let neg = lt(e[0], zero) | lt(e[1], zero) | lt(e[2], zero);
-                let pos = lt(zero, e[0]) | lt(zero, e[1]) | lt(zero, e[2]);
-                (neg & pos) | _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(det, zero)
-            }
-        };
         let det = _mm512_add_ps(_mm512_add_ps(e[0], e[1]), e[2]);
-        let zs = z.map(|z| _mm512_mul_ps(z, sz));
+        let mixed_or_flat = if all_sure {
+            let differ = _mm512_ternarylogic_epi32::<0x7e>(
+                _mm512_castps_si512(e[0]),
+                _mm512_castps_si512(e[1]),
+                _mm512_castps_si512(e[2]),
+            );
+            _mm512_cmplt_epi32_mask(differ, _mm512_setzero_si512())
+        } else {
+            let neg = lt(e[0], zero) | lt(e[1], zero) | lt(e[2], zero);
+            let pos = lt(zero, e[0]) | lt(zero, e[1]) | lt(zero, e[2]);
+            (neg & pos) | _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(det, zero)
+        };
+        let zs = [
+            _mm512_mul_ps(z[0], sz),
+            _mm512_mul_ps(z[1], sz),
+            _mm512_mul_ps(z[2], sz),
+        ];
         let ts = _mm512_fmadd_ps(
             e[2],
             zs[2],
@@ -369,7 +436,7 @@ mod x86 {
         let loose = _mm512_mul_ps(_mm512_mul_ps(lim, det), _mm512_set1_ps(LOOSEN));
         let neg_det = lt(det, zero) & (le(zero, ts) | lt(ts, loose));
         let pos_det = lt(zero, det) & (le(ts, zero) | lt(loose, ts));
-        let early = mixed_or_flat(det) | neg_det | pos_det;
+        let early = mixed_or_flat | neg_det | pos_det;
         if EARLY && !(early as u32) & b.live == 0 {
             // No lane is left for `t`: the division and the rest are
             // skipped (most blocks of a shadow ray end here).
@@ -399,11 +466,6 @@ mod x86 {
         let clear = if pass & !ahead == 0 {
             0
         } else {
-            let max3 = |v: [__m512; 3]| {
-                let a = v.map(|x| _mm512_abs_ps(x));
-                _mm512_max_ps(a[0], _mm512_max_ps(a[1], a[2]))
-            };
-            let c = _mm512_set1_ps;
             let max_z_world = max3(z);
             let max_zt = max3(zs);
             let delta_z = _mm512_mul_ps(c(gamma(3)), max_zt);
@@ -465,6 +527,27 @@ mod x86 {
         for ((ray, t_max), o) in rays.iter().zip(out) {
             *o = f.any(ray, *t_max);
         }
+    }
+
+    /// [`FlatIntersector::blocked`].
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn blocked(
+        f: &FlatIntersector,
+        rays: &[(Ray, f32)],
+        live: &[bool],
+        out: &mut [bool],
+    ) -> usize {
+        let mut traced = 0;
+        for (((ray, t_max), &l), o) in rays.iter().zip(live).zip(out) {
+            *o = !l || {
+                traced += 1;
+                f.any(ray, *t_max)
+            };
+        }
+        traced
     }
 }
 
@@ -642,6 +725,13 @@ mod tests {
                     let mut any = vec![false; rays.len()];
                     flat.closest_hits(&rays, &mut hits);
                     flat.any_hits(&rays, &mut any);
+                    let live: Vec<bool> = (0..rays.len()).map(|i| i % 3 != 1).collect();
+                    let mut blocked = vec![false; rays.len()];
+                    let traced = flat.blocked(&rays, &live, &mut blocked);
+                    assert_eq!(traced, live.iter().filter(|&&l| l).count());
+                    for (i, &b) in blocked.iter().enumerate() {
+                        assert_eq!(b, !live[i] || any[i], "n {n} scale {scale} ray {i}");
+                    }
                     for (i, (ray, t_max)) in rays.iter().enumerate() {
                         let want = lin.closest_hit(ray, *t_max);
                         let ctx = format!("n {n} scale {scale} ray {ray:?} t_max {t_max}");

@@ -45,7 +45,7 @@
 
 use super::{PixelRenderer, RenderStats};
 use crate::geometry::bvh4::prefetch_record;
-use crate::geometry::{spawn_ray, Hit, Intersector, OneAtATime, Ray};
+use crate::geometry::{spawn_ray, Accel, Hit, Intersector, OneAtATime, Ray};
 use crate::lights::{direct_samples_v, emitted, emitted_along, DirectStats, ShadowQueue};
 use crate::sampling::{mix64, power_heuristic, r2, Rng};
 use crate::scene::Scene;
@@ -406,7 +406,15 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             let reserved = false;
             occluded.clear();
             occluded.resize(shadows.len(), false);
-            if !reserved {
+            let flat = match &self.scene.accel {
+                Accel::Flat(f) if !self.one_at_a_time && !coherent => Some(f),
+                _ => None,
+            };
+            if let Some(f) = flat.filter(|_| reserved && self.scene.lights.shadows) {
+                // The flat intersector skips the entries without a sample
+                // itself (no copy of the others).
+                stats.shadow_rays += f.blocked(&shadows.rays, &shadows.live, occluded) as u64;
+            } else if !reserved {
                 // Without `shadows` nothing can cast one: every sample counts.
                 if self.scene.lights.shadows {
                     any_hits(accel, coherent, &shadows.rays, occluded);
