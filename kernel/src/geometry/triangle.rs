@@ -29,19 +29,14 @@ impl ShearedRay {
     #[inline]
     pub fn new(ray: &Ray) -> Option<ShearedRay> {
         let ad = ray.d.abs();
-        let kz = if ad.x > ad.y {
-            if ad.x > ad.z {
-                0
-            } else {
-                2
-            }
-        } else if ad.y > ad.z {
-            1
-        } else {
-            2
-        };
-        let kx = if kz == 2 { 0 } else { kz + 1 };
-        let ky = if kx == 2 { 0 } else { kx + 1 };
+        // The axis of the largest |d| (x over y over z at ties): 0 if x
+        // beats y and z, else 1 if y beats z, else 2. In integer
+        // arithmetic, not branches: on bounce rays those were
+        // mispredicted about as often as not.
+        let (xy, xz, yz) = (ad.x > ad.y, ad.x > ad.z, ad.y > ad.z);
+        let kz = 2 - 2 * (xy & xz) as usize - (!xy & yz) as usize;
+        let kx = (kz + 1) % 3;
+        let ky = (kx + 1) % 3;
         let d = ray.d.to_array();
         let (dx, dy, dz) = (d[kx], d[ky], d[kz]);
         if dz == 0.0 || !ray.d.is_finite() {
