@@ -297,8 +297,9 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
 
     /// Traces `scratch.paths` to the end as a wavefront: every live path's
     /// next ray in one batch query, then every shading step (which queues
-    /// the shadow rays), then every shadow ray in one batch, until none is
-    /// left. Each path draws the same numbers in the same order as it would
+    /// the shadow rays), then every shadow ray in one batch, then one pass
+    /// adding each path's direct light and taking its continuation (if
+    /// lanes finished one), until no path is left. Each path draws the same numbers in the same order as it would
     /// alone, and its sums are formed in the same order, so the result is
     /// the same bit for bit as tracing the paths one by one; the batches let
     /// the intersector overlap the rays' memory waits.
@@ -369,23 +370,9 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             if !conts.is_empty() {
                 // Safety: continuations are queued only where `lanes` is
                 // set, which needs AVX2.
+                // (The paths go on in the pass that adds their direct
+                // light, below: one pass over the paths instead of two.)
                 unsafe { super::continuation::finish(conts, cont_rays) };
-                let mut k = 0;
-                for &i in live.iter() {
-                    let p = &mut paths[i as usize];
-                    if !std::mem::take(&mut p.pending) {
-                        continue;
-                    }
-                    let (albedo, at) = (p.pending_albedo, p.pending_at);
-                    let cont = cont_rays[k];
-                    k += 1;
-                    let Some((ray, pdf)) = cont else {
-                        continue;
-                    };
-                    if self.advance(p, albedo, pdf, at, stats, || ray) {
-                        next.push(i);
-                    }
-                }
             }
             #[cfg(target_arch = "x86_64")]
             let reserved = !shadows.pending.is_empty();
@@ -450,7 +437,11 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                 }
                 *traced_hits = answers;
             }
-            // Every path shaded in this round, continuing or not.
+            // Every path shaded in this round, continuing or not: its
+            // direct light, then its continuation if one was queued for
+            // lanes (in the order queued).
+            #[cfg(target_arch = "x86_64")]
+            let mut k = 0;
             for &i in live.iter() {
                 let p = &mut paths[i as usize];
                 if let Some((beta, first, end)) = p.direct.take() {
@@ -465,6 +456,17 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                         }
                     }
                     p.l += beta * sum;
+                }
+                #[cfg(target_arch = "x86_64")]
+                if std::mem::take(&mut p.pending) {
+                    let (albedo, at) = (p.pending_albedo, p.pending_at);
+                    let cont = cont_rays[k];
+                    k += 1;
+                    if let Some((ray, pdf)) = cont {
+                        if self.advance(p, albedo, pdf, at, stats, || ray) {
+                            next.push(i);
+                        }
+                    }
                 }
             }
             std::mem::swap(live, next);
