@@ -18,6 +18,8 @@ pub struct PinholeCamera {
     up: DVec3,
     /// tan(fov_y / 2).
     tan_half: f64,
+    /// width / height.
+    aspect: f64,
     width: u32,
     height: u32,
 }
@@ -31,6 +33,7 @@ impl PinholeCamera {
             right: v(c.right),
             up: v(c.up),
             tan_half: (c.fov_y_deg as f64 * 0.5).to_radians().tan(),
+            aspect: c.width as f64 / c.height as f64,
             width: c.width,
             height: c.height,
         }
@@ -49,8 +52,7 @@ impl PinholeCamera {
     /// with a unit direction.
     pub fn ray(&self, x: f64, y: f64) -> Ray {
         let (w, h) = (self.width as f64, self.height as f64);
-        let aspect = w / h;
-        let sx = (2.0 * x / w - 1.0) * aspect * self.tan_half;
+        let sx = (2.0 * x / w - 1.0) * self.aspect * self.tan_half;
         let sy = (1.0 - 2.0 * y / h) * self.tan_half;
         let d = (self.forward + sx * self.right + sy * self.up).normalize();
         Ray::new(self.eye, d.as_vec3())

@@ -39,7 +39,17 @@ impl Rng {
 
     /// The stream for one sample of one pixel (`pixel = y * width + x`).
     pub fn for_sample(seed: u64, pixel: u64, sample: u32) -> Rng {
-        let key = mix64(mix64(seed) ^ pixel);
+        Rng::for_pixel_sample(Rng::pixel_key(seed, pixel), sample)
+    }
+
+    /// The part of [`Rng::for_sample`] that depends on the pixel only
+    /// (computed once for all its samples).
+    pub fn pixel_key(seed: u64, pixel: u64) -> u64 {
+        mix64(mix64(seed) ^ pixel)
+    }
+
+    /// [`Rng::for_sample`] from the pixel's [`Rng::pixel_key`].
+    pub fn for_pixel_sample(key: u64, sample: u32) -> Rng {
         Rng::new(key, mix64(key ^ ((sample as u64) << 32 | 0x5eed)))
     }
 

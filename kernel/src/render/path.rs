@@ -569,8 +569,8 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
         let width = s.camera.width() as u64;
         let seed = self.seed;
         // Samples in pixel order (row by row), then sample order: (x, y,
-        // index in the tile, pixel, offset, k), with the pixel's R2
-        // rotation `offset`.
+        // index in the tile, the pixel's stream key, offset, k), with the
+        // pixel's R2 rotation `offset`.
         let w = xs.len();
         let mut jobs = ys
             .clone()
@@ -583,14 +583,15 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
                     (key >> 40) as f32 * (1.0 / (1u64 << 24) as f32),
                     ((key >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32),
                 ];
-                (0..spp).map(move |k| (x, y, i, pixel, offset, k))
+                let stream = Rng::pixel_key(seed, pixel);
+                (0..spp).map(move |k| (x, y, i, stream, offset, k))
             })
             .peekable();
         let mut sums: Vec<Vec3> = vec![Vec3::ZERO; w * ys.len()];
         while jobs.peek().is_some() {
             scratch.paths.clear();
             let mut owners = Vec::with_capacity(WAVEFRONT);
-            for (x, y, i, pixel, offset, k) in jobs.by_ref().take(WAVEFRONT) {
+            for (x, y, i, stream, offset, k) in jobs.by_ref().take(WAVEFRONT) {
                 let ray = if self.config.jitter {
                     let j = r2(k, offset);
                     s.camera.ray(x as f64 + j[0] as f64, y as f64 + j[1] as f64)
@@ -600,7 +601,7 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
                 stats.camera_rays += 1;
                 scratch.paths.push(Path {
                     ray,
-                    rng: Rng::for_sample(self.seed, pixel, k),
+                    rng: Rng::for_pixel_sample(stream, k),
                     beta: Vec3::ONE,
                     l: Vec3::ZERO,
                     prev_pdf: None,
