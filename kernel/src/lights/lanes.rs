@@ -211,6 +211,10 @@ struct Chosen {
     bary: [[f32; W]; 3],
     omega: [f64; W],
     sph: [f32; W],
+    /// Whether any lane's point was drawn by solid angle (else the
+    /// densities by solid angle, which only those lanes keep, are not
+    /// computed).
+    any_sph: bool,
     alive: u32,
 }
 
@@ -333,15 +337,17 @@ unsafe fn choose(ch: &Chunk, lanes: usize, lights: &Lights) -> Chosen {
         bary: [[0.0; W]; 3],
         omega: [f64::NAN; W],
         sph: [0.0; W],
+        any_sph: false,
         alive: (1u32 << lanes) - 1,
     };
     // By area, every lane: sample_uniform_triangle in lanes, its branch a
     // blend.
     let (u0, u1) = (load8(&ch.u[0]), load8(&ch.u[1]));
-    let two = _mm256_set1_ps(2.0);
+    // `u / 2` as `u * 0.5`: the same correctly rounded value of u/2.
+    let half = _mm256_set1_ps(0.5);
     let first = lt(u0, u1);
-    let h0 = _mm256_div_ps(u0, two);
-    let h1 = _mm256_div_ps(u1, two);
+    let h0 = _mm256_mul_ps(u0, half);
+    let h1 = _mm256_mul_ps(u1, half);
     let b0 = _mm256_blendv_ps(_mm256_sub_ps(u0, h1), h0, first);
     let b1 = _mm256_blendv_ps(h1, _mm256_sub_ps(u1, h0), first);
     let b2 = _mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(1.0), b0), b1);
@@ -365,6 +371,7 @@ unsafe fn choose(ch: &Chunk, lanes: usize, lights: &Lights) -> Chosen {
             Some(b) => {
                 c.omega[i] = s.omega;
                 c.sph[i] = ONES;
+                c.any_sph = true;
                 for (lane, b) in c.bary.iter_mut().zip(b) {
                     lane[i] = b;
                 }
@@ -502,10 +509,17 @@ unsafe fn finish_chunk(
     let dd = (low(d), high(d));
     let cl = (low(cos_light), high(cos_light));
     let pt2 = (low(pt), high(pt));
-    let pdf = narrow(
-        pdf_half(pt2.0, om.0, ar.0, dd.0, cl.0, by_solid_angle.0),
-        pdf_half(pt2.1, om.1, ar.1, dd.1, cl.1, by_solid_angle.1),
-    );
+    let pdf = if chosen.any_sph {
+        narrow(
+            pdf_half(pt2.0, om.0, ar.0, dd.0, cl.0, by_solid_angle.0),
+            pdf_half(pt2.1, om.1, ar.1, dd.1, cl.1, by_solid_angle.1),
+        )
+    } else {
+        narrow(
+            pdf_area_half(pt2.0, ar.0, dd.0, cl.0),
+            pdf_area_half(pt2.1, ar.1, dd.1, cl.1),
+        )
+    };
     ok = and(ok, and(finite(pdf), gt(pdf, zero)));
     // attenuated(L (d^2 / pdf), att, d).
     let dsq = _mm256_mul_ps(d, d);
@@ -526,13 +540,17 @@ unsafe fn finish_chunk(
     let dir = to_pt.sub(from);
     // The MIS density of light sampling: by solid angle or by area.
     let la = load8(light_area);
-    let mis_sa = narrow(
-        mis_half(ar.0, low(la), om.0),
-        mis_half(ar.1, high(la), om.1),
-    );
     let mis_area = _mm256_div_ps(dsq, _mm256_mul_ps(cos_light, la));
     let sph = load8(&chosen.sph);
-    let light_pdf = _mm256_blendv_ps(mis_area, mis_sa, sph);
+    let light_pdf = if chosen.any_sph {
+        let mis_sa = narrow(
+            mis_half(ar.0, low(la), om.0),
+            mis_half(ar.1, high(la), om.1),
+        );
+        _mm256_blendv_ps(mis_area, mis_sa, sph)
+    } else {
+        mis_area
+    };
     let has_light_pdf = and(
         and(finite(light_pdf), gt(light_pdf, zero)),
         or(sph, and(gt(cos_light, zero), gt(la, zero))),
@@ -596,11 +614,16 @@ unsafe fn pdf_half(
     sph: __m256d,
 ) -> __m256d {
     let by_sa = _mm256_div_pd(pt, om);
-    let by_area = _mm256_div_pd(
+    _mm256_blendv_pd(pdf_area_half(pt, ar, d, cl), by_sa, sph)
+}
+
+/// [`pdf_half`] where every lane was drawn by area.
+#[inline(always)]
+unsafe fn pdf_area_half(pt: __m256d, ar: __m256d, d: __m256d, cl: __m256d) -> __m256d {
+    _mm256_div_pd(
         _mm256_mul_pd(_mm256_div_pd(pt, ar), _mm256_mul_pd(d, d)),
         cl,
-    );
-    _mm256_blendv_pd(by_area, by_sa, sph)
+    )
 }
 
 /// `area / light_area / omega` in `f64` lanes (`emitter_pdf_spherical`).
