@@ -66,6 +66,45 @@ struct EmitterGeom {
     area: f64,
     /// The emitting (front) face's unit normal; zero if degenerate.
     n: Vec3,
+    /// The largest vertex coordinate magnitude (the scale of the rounding
+    /// errors [`EmitterGeom::unlit`] allows for).
+    reach: f64,
+}
+
+impl EmitterGeom {
+    fn new(v: [Vec3; 3]) -> EmitterGeom {
+        let dv = v.map(|x| x.as_dvec3());
+        let cross = (dv[1] - dv[0]).cross(dv[2] - dv[0]);
+        EmitterGeom {
+            v,
+            dv,
+            setup: TriangleSetup::new(dv),
+            cross,
+            area: 0.5 * cross.length(),
+            n: cross.normalize_or_zero().as_vec3(),
+            reach: dv.iter().map(|v| v.abs().max_element()).fold(0.0, f64::max),
+        }
+    }
+
+    /// Whether no point of this triangle can light a point at `p` with
+    /// geometric normal `ng` (arriving side): `p` is behind the emitting
+    /// face's plane, or every vertex is behind the plane of `p`'s surface,
+    /// each by a margin (1e-5 of the coordinates' scale) far beyond the
+    /// rounding of the point drawn on the triangle, of the direction to it
+    /// and of the dot products, so that the full computation would find
+    /// `cos <= 0` at the light or `wi . ng <= 0` at `p` for every point.
+    /// Light sampling in lanes skips such samples before queueing them:
+    /// they would give no contribution (the same image), and a ceiling
+    /// above its lamp gives only those.
+    #[inline(always)]
+    fn unlit(&self, p: Vec3, ng: Vec3) -> bool {
+        let p = p.as_dvec3();
+        let tol = 1e-5 * (p.abs().max_element() + self.reach);
+        let behind_light = self.n.as_dvec3().dot(p - self.dv[0]) < -tol;
+        let ng = ng.as_dvec3();
+        let facing_away = self.dv.iter().all(|&v| ng.dot(v - p) < -tol);
+        behind_light || facing_away
+    }
 }
 
 impl<'a> Lights<'a> {
@@ -74,21 +113,12 @@ impl<'a> Lights<'a> {
             .emitter_tris
             .iter()
             .map(|e| {
-                let v = blob
-                    .triangles
-                    .get(e.triangle as usize)
-                    .map_or([[0.0; 3]; 3], |t| t.v)
-                    .map(Vec3::from_array);
-                let dv = v.map(|x| x.as_dvec3());
-                let cross = (dv[1] - dv[0]).cross(dv[2] - dv[0]);
-                EmitterGeom {
-                    v,
-                    dv,
-                    setup: TriangleSetup::new(dv),
-                    cross,
-                    area: 0.5 * cross.length(),
-                    n: cross.normalize_or_zero().as_vec3(),
-                }
+                EmitterGeom::new(
+                    blob.triangles
+                        .get(e.triangle as usize)
+                        .map_or([[0.0; 3]; 3], |t| t.v)
+                        .map(Vec3::from_array),
+                )
             })
             .collect::<Vec<_>>();
         Lights {
@@ -587,6 +617,74 @@ mod tests {
     use super::*;
     use crate::geometry::{Accel, Intersector};
     use crate::testutil::SceneBuilder;
+
+    /// `EmitterGeom::unlit` is safe: where it says a point cannot be lit,
+    /// every point drawn on the triangle (uniformly, and at its vertices
+    /// and edges), computed in `f32` as light sampling computes it, has
+    /// `cos <= 0` at the light or `wi . ng <= 0` at the point, also for
+    /// points just beyond its margin, at scales from 1e-3 to 1e4 and far
+    /// from the origin. And it does catch the points clearly behind.
+    #[test]
+    fn unlit_points_get_no_light_from_any_point_of_the_triangle() {
+        let mut rng = Rng::new(17, 3);
+        let mut u = || rng.uniform();
+        let (mut unlit, mut clear) = (0, 0);
+        for round in 0..3000 {
+            let size = [1e-3f32, 1.0, 1e4][round % 3];
+            let far = [0.0, 3.0, 1e3][round / 3 % 3];
+            let centre = Vec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * size * far;
+            let v = [0; 3].map(|_| centre + (Vec3::new(u(), u(), u()) - 0.5) * size);
+            let g = EmitterGeom::new(v);
+            if g.n == Vec3::ZERO {
+                continue;
+            }
+            let dir = (Vec3::new(u(), u(), u()) - 0.5).normalize_or(Vec3::Z);
+            let along = (Vec3::new(u(), u(), u()) - 0.5) * size * 2.0;
+            let scale = centre.abs().max_element() + size;
+            // Behind the light's plane by 2x the margin, by 0.1 of the
+            // size, within rounding of it, or in front; and a surface
+            // facing it or away.
+            let depth = [4e-5 * scale, 0.1 * size, 1e-7 * scale, -0.1 * size][round % 7 % 4];
+            let p = v[0] + along - g.n * depth;
+            let ng = match round % 4 {
+                0 => dir,
+                1 => -g.n,
+                2 => g.n,
+                _ => (centre - p).normalize_or(Vec3::Z) * -1.0,
+            };
+            if !g.unlit(p, ng) {
+                continue;
+            }
+            unlit += 1;
+            for k in 0..400 {
+                let b = match k {
+                    0..=2 => {
+                        let mut b = [0.0; 3];
+                        b[k] = 1.0;
+                        b
+                    }
+                    3..=20 => {
+                        let t = u();
+                        [t, 1.0 - t, 0.0]
+                    }
+                    _ => sample_uniform_triangle([u(), u()]),
+                };
+                let (q, _) = hit_point(b, v[0], v[1], v[2]);
+                let Some((wi, _)) = toward(p, q) else {
+                    continue;
+                };
+                let dead = g.n.dot(-wi) <= 0.0 || wi.dot(ng) <= 0.0;
+                assert!(dead, "round {round}: {v:?} p {p:?} ng {ng:?} b {b:?}");
+            }
+            if depth == 0.1 * size {
+                clear += 1;
+            }
+        }
+        assert!(
+            unlit > 500 && clear > 200,
+            "{unlit} unlit, {clear} clearly behind"
+        );
+    }
 
     /// Irradiance from a point light on a facing plane: I cos / att(d).
     #[test]

@@ -265,6 +265,11 @@ impl Pending {
             return false;
         }
         let sp = at.sp;
+        if g.unlit(sp.p, sp.ng) {
+            // No point of the triangle gives a sample: nothing to queue,
+            // as `finish` would leave the entry dead.
+            return false;
+        }
         let (chunk, lane) = (self.len / W, self.len % W);
         if chunk == self.chunks.len() {
             self.chunks.push(Chunk::default());
