@@ -68,7 +68,7 @@ struct EmitterGeom {
     n: Vec3,
     /// The largest vertex coordinate magnitude (the scale of the rounding
     /// errors [`EmitterGeom::unlit`] allows for).
-    reach: f64,
+    reach: f32,
 }
 
 impl EmitterGeom {
@@ -82,7 +82,7 @@ impl EmitterGeom {
             cross,
             area: 0.5 * cross.length(),
             n: cross.normalize_or_zero().as_vec3(),
-            reach: dv.iter().map(|v| v.abs().max_element()).fold(0.0, f64::max),
+            reach: v.iter().map(|v| v.abs().max_element()).fold(0.0, f32::max),
         }
     }
 
@@ -96,14 +96,17 @@ impl EmitterGeom {
     /// Light sampling in lanes skips such samples before queueing them:
     /// they would give no contribution (the same image), and a ceiling
     /// above its lamp gives only those.
+    ///
+    /// In `f32`: the test's own rounding (a few ulps of the coordinates) is
+    /// far below the margin. Its parts are combined without branches
+    /// (which way a sample goes is hard to predict).
     #[inline(always)]
     fn unlit(&self, p: Vec3, ng: Vec3) -> bool {
-        let p = p.as_dvec3();
         let tol = 1e-5 * (p.abs().max_element() + self.reach);
-        let behind_light = self.n.as_dvec3().dot(p - self.dv[0]) < -tol;
-        let ng = ng.as_dvec3();
-        let facing_away = self.dv.iter().all(|&v| ng.dot(v - p) < -tol);
-        behind_light || facing_away
+        let behind_light = self.n.dot(p - self.v[0]) < -tol;
+        let away = |v: Vec3| ng.dot(v - p) < -tol;
+        let facing_away = away(self.v[0]) & away(self.v[1]) & away(self.v[2]);
+        behind_light | facing_away
     }
 }
 
