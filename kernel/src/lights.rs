@@ -301,6 +301,11 @@ pub fn sample(
             if p_tri <= 0.0 || area <= 0.0 || n_light == Vec3::ZERO {
                 return None;
             }
+            // No point of the triangle can light `sp`: `cos_light` below,
+            // or `contribution`'s `wi . ng` test, would refuse every one.
+            if g.unlit(sp.p, sp.ng) {
+                return None;
+            }
             // By solid angle where the triangle subtends enough of it, else
             // by area (pbrt-v4's rule); `pdf` is in solid angle at q.
             let sph = SphericalTriangle::for_sampling_from(g.dv, &g.setup, cross, sp.p.as_dvec3());
