@@ -93,9 +93,11 @@ impl EmitterGeom {
     /// rounding of the point drawn on the triangle, of the direction to it
     /// and of the dot products, so that the full computation would find
     /// `cos <= 0` at the light or `wi . ng <= 0` at `p` for every point.
-    /// Light sampling in lanes skips such samples before queueing them:
-    /// they would give no contribution (the same image), and a ceiling
-    /// above its lamp gives only those.
+    /// Light sampling (in lanes and scalar) skips such samples before
+    /// drawing the point: they would give no contribution (the same
+    /// image), and a ceiling above its lamp gives only those. Where the
+    /// coordinates are so large or small that the margin over- or
+    /// underflows, the test says no (the full computation decides).
     ///
     /// In `f32`: the test's own rounding (a few ulps of the coordinates) is
     /// far below the margin. Its parts are combined without branches
