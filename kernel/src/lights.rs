@@ -108,7 +108,8 @@ impl EmitterGeom {
         let behind_light = self.n.dot(p - self.v[0]) < -tol;
         let away = |v: Vec3| ng.dot(v - p) < -tol;
         let facing_away = away(self.v[0]) & away(self.v[1]) & away(self.v[2]);
-        behind_light | facing_away
+        // A margin that underflowed to zero would vouch for nothing.
+        (behind_light | facing_away) & (tol > 0.0)
     }
 }
 
