@@ -299,10 +299,11 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
     /// next ray in one batch query, then every shading step (which queues
     /// the shadow rays), then every shadow ray in one batch, then one pass
     /// adding each path's direct light and taking its continuation (if
-    /// lanes finished one), until no path is left. Each path draws the same numbers in the same order as it would
-    /// alone, and its sums are formed in the same order, so the result is
-    /// the same bit for bit as tracing the paths one by one; the batches let
-    /// the intersector overlap the rays' memory waits.
+    /// lanes finished one), until no path is left. Each path draws the
+    /// same numbers in the same order as it would alone, and its sums are
+    /// formed in the same order, so the result is the same bit for bit as
+    /// tracing the paths one by one; the batches let the intersector
+    /// overlap the rays' memory waits.
     fn trace_paths(&self, scratch: &mut PathScratch, stats: &mut RenderStats) {
         let one = OneAtATime(&self.scene.accel);
         let accel: &dyn Intersector = if self.one_at_a_time {
