@@ -223,6 +223,35 @@ fn attenuated(value: Vec3, att: [f32; 3], d: f32) -> Option<Vec3> {
     (a > 0.0).then(|| value / a).filter(|v| v.is_finite())
 }
 
+/// The emitter triangle (its index in `Lights::emitters`) of the area
+/// light over emitters `first..first + count` that number `u` picks by the
+/// light's CDF, and its probability: the first step of an area-light
+/// sample, shared by [`sample`] and the lanes' `Pending::queue`. `None`
+/// where that sample gives nothing whatever its point: no triangle, a
+/// probability or area of zero, or a triangle that cannot light `sp`
+/// ([`EmitterGeom::unlit`]: `cos_light` in [`sample`], or
+/// `contribution`'s `wi . ng` test, would refuse every point).
+#[inline(always)]
+fn pick_emitter(
+    lights: &Lights,
+    first: u32,
+    count: u32,
+    u: f32,
+    sp: &SurfacePoint,
+) -> Option<(usize, f32)> {
+    let tris = lights
+        .blob
+        .emitter_tris
+        .get(first as usize..(first as usize).checked_add(count as usize)?)?;
+    let (k, p_tri) = sample_cdf(tris.len(), |i| tris[i].cdf, u)?;
+    let e = first as usize + k;
+    let g = lights.emitters.get(e)?;
+    if p_tri <= 0.0 || g.area <= 0.0 || g.n == Vec3::ZERO || g.unlit(sp.p, sp.ng) {
+        return None;
+    }
+    Some((e, p_tri))
+}
+
 /// Samples light `light` from `sp` with the three uniform numbers `u`
 /// (used by area lights only). `None` when the light cannot reach `sp`'s
 /// side or contributes nothing.
@@ -232,7 +261,6 @@ pub fn sample(
     sp: &SurfacePoint,
     u: [f32; 3],
 ) -> Option<LightSample> {
-    let blob = lights.blob;
     let shadow_to = |target: Vec3| spawn_ray_to_point(sp.p, sp.p_err, sp.ng, target);
     let s = match *light {
         Light::Point {
@@ -295,20 +323,9 @@ pub fn sample(
             area: light_area,
             ..
         } => {
-            let tris = blob
-                .emitter_tris
-                .get(first as usize..(first as usize).checked_add(count as usize)?)?;
-            let (k, p_tri) = sample_cdf(tris.len(), |i| tris[i].cdf, u[0])?;
-            let g = lights.emitters.get(first as usize + k)?;
+            let (e, p_tri) = pick_emitter(lights, first, count, u[0], sp)?;
+            let g = &lights.emitters[e];
             let (v, cross, area, n_light) = (g.v, g.cross, g.area, g.n);
-            if p_tri <= 0.0 || area <= 0.0 || n_light == Vec3::ZERO {
-                return None;
-            }
-            // No point of the triangle can light `sp`: `cos_light` below,
-            // or `contribution`'s `wi . ng` test, would refuse every one.
-            if g.unlit(sp.p, sp.ng) {
-                return None;
-            }
             // By solid angle where the triangle subtends enough of it, else
             // by area (pbrt-v4's rule); `pdf` is in solid angle at q.
             let sph = SphericalTriangle::for_sampling_from(g.dv, &g.setup, cross, sp.p.as_dvec3());

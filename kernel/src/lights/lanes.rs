@@ -21,9 +21,7 @@
 
 use super::{EmitterGeom, Lights, SHADOW_EPSILON};
 use crate::geometry::{gamma, Ray};
-use crate::sampling::{
-    sample_cdf, spherical_range_tans, SphericalTriangle, MIN_SPHERICAL_SAMPLE_AREA,
-};
+use crate::sampling::{spherical_range_tans, SphericalTriangle, MIN_SPHERICAL_SAMPLE_AREA};
 use crate::shading::{Lobe, SurfacePoint};
 use crate::simd8::*;
 use formats::Blob;
@@ -240,36 +238,22 @@ impl Pending {
 
     /// The first half of an area-light sample of light `li` at `at` with
     /// numbers `u`, as [`super::sample`] does it: the triangle by the CDF
-    /// (the point on it is drawn in [`finish`]); queued for entry `slot`.
-    /// `false` (nothing queued) when the scalar code would give no sample
-    /// for want of a triangle; a sample whose point cannot be drawn is
-    /// queued and left dead by [`finish`].
+    /// (`pick_emitter`; the point on it is drawn in [`finish`]); queued for
+    /// entry `slot`. `false` (nothing queued) where the scalar code gives
+    /// no sample whatever the point; a sample whose point cannot be drawn
+    /// is queued and left dead by [`finish`].
     #[inline(always)]
     pub fn queue(&mut self, lights: &Lights, li: usize, at: &At, u: [f32; 3], slot: u32) -> bool {
         let Some(&Light::Area { first, count, .. }) = lights.blob.manifest.lights.get(li) else {
             return false;
         };
-        let Some(tris) = (first as usize..)
-            .zip([count as usize])
-            .find_map(|(a, n)| lights.blob.emitter_tris.get(a..a.checked_add(n)?))
-        else {
-            return false;
-        };
-        let Some((k, p_tri)) = sample_cdf(tris.len(), |i| tris[i].cdf, u[0]) else {
-            return false;
-        };
-        let Some(g) = lights.emitters.get(first as usize + k) else {
-            return false;
-        };
-        if p_tri <= 0.0 || g.area <= 0.0 || g.n == Vec3::ZERO {
-            return false;
-        }
         let sp = at.sp;
-        if g.unlit(sp.p, sp.ng) {
-            // No point of the triangle gives a sample: nothing to queue,
-            // as `finish` would leave the entry dead.
+        // Nothing to queue where the sample gives nothing whatever its
+        // point (the scalar code's `None`; an unlit triangle would be left
+        // dead by `finish`).
+        let Some((e, p_tri)) = super::pick_emitter(lights, first, count, u[0], sp) else {
             return false;
-        }
+        };
         let (chunk, lane) = (self.len / W, self.len % W);
         if chunk == self.chunks.len() {
             self.chunks.push(Chunk::default());
@@ -284,7 +268,7 @@ impl Pending {
             c.albedo[a][lane] = at.lobe.albedo[a];
             c.n[a][lane] = at.lobe.n[a];
         }
-        c.emitter[lane] = first + k as u32;
+        c.emitter[lane] = e as u32;
         c.u[0][lane] = u[1];
         c.u[1][lane] = u[2];
         c.p_tri[lane] = p_tri;
