@@ -92,11 +92,10 @@ impl V3 {
     }
     #[inline(always)]
     pub(crate) unsafe fn abs(self) -> V3 {
-        let m = _mm256_set1_ps(-0.0);
         V3 {
-            x: _mm256_andnot_ps(m, self.x),
-            y: _mm256_andnot_ps(m, self.y),
-            z: _mm256_andnot_ps(m, self.z),
+            x: abs(self.x),
+            y: abs(self.y),
+            z: abs(self.z),
         }
     }
     /// Lanes where every component is finite.
@@ -128,11 +127,16 @@ impl V3 {
     }
 }
 
+/// `|v|` lane by lane (the sign bit cleared, as `f32::abs`).
+#[inline(always)]
+pub(crate) unsafe fn abs(v: __m256) -> __m256 {
+    _mm256_andnot_ps(_mm256_set1_ps(-0.0), v)
+}
+
 /// Lanes where `v` is finite (not infinite, not NaN).
 #[inline(always)]
 pub(crate) unsafe fn finite(v: __m256) -> __m256 {
-    let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), v);
-    _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(f32::INFINITY))
+    _mm256_cmp_ps::<_CMP_LT_OQ>(abs(v), _mm256_set1_ps(f32::INFINITY))
 }
 
 #[inline(always)]

@@ -629,10 +629,7 @@ unsafe fn power_heuristic(f: __m256, g: __m256) -> __m256 {
     let sum = _mm256_add_ps(f2, g2);
     let ratio = _mm256_div_ps(f2, sum);
     let w = _mm256_blendv_ps(zero, ratio, gt(sum, zero));
-    let inf = eq(
-        _mm256_andnot_ps(_mm256_set1_ps(-0.0), f2),
-        _mm256_set1_ps(f32::INFINITY),
-    );
+    let inf = eq(abs(f2), _mm256_set1_ps(f32::INFINITY));
     _mm256_blendv_ps(w, _mm256_set1_ps(1.0), inf)
 }
 

@@ -122,6 +122,18 @@ pub unsafe fn finish(c: &Continuations, out: &mut Vec<Option<(Ray, f32)>>) {
     }
 }
 
+/// `(k0 z + k1) z + k2`, the first steps of `sin_cos_quarter`'s
+/// polynomials, in lanes (a function, not a closure: see
+/// docs/decisions.md, "Closures in SIMD code").
+#[inline(always)]
+unsafe fn poly(k: [f32; 3], z: __m256) -> __m256 {
+    let c = _mm256_set1_ps;
+    _mm256_add_ps(
+        _mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(c(k[0]), z), c(k[1])), z),
+        c(k[2]),
+    )
+}
+
 /// [`sample_cosine_hemisphere`] in lanes, operation for operation.
 #[inline(always)]
 unsafe fn cosine_hemisphere(u0: __m256, u1: __m256) -> V3 {
@@ -130,23 +142,16 @@ unsafe fn cosine_hemisphere(u0: __m256, u1: __m256) -> V3 {
     let ox = _mm256_sub_ps(_mm256_mul_ps(c(2.0), u0), one);
     let oy = _mm256_sub_ps(_mm256_mul_ps(c(2.0), u1), one);
     let centre = and(eq(ox, zero), eq(oy, zero));
-    let abs = |v: __m256| _mm256_andnot_ps(c(-0.0), v);
     let wide = gt(abs(ox), abs(oy));
     let r = _mm256_blendv_ps(oy, ox, wide);
     let q = _mm256_div_ps(_mm256_blendv_ps(ox, oy, wide), r);
     let x = _mm256_mul_ps(c(FRAC_PI_4), q);
     // sin_cos_quarter(x)
     let z = _mm256_mul_ps(x, x);
-    let poly = |k: [f32; 3]| {
-        _mm256_add_ps(
-            _mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(c(k[0]), z), c(k[1])), z),
-            c(k[2]),
-        )
-    };
-    let sin = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(poly(SIN), z), x), x);
+    let sin = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(poly(SIN, z), z), x), x);
     let cos = _mm256_add_ps(
         _mm256_sub_ps(
-            _mm256_mul_ps(_mm256_mul_ps(poly(COS), z), z),
+            _mm256_mul_ps(_mm256_mul_ps(poly(COS, z), z), z),
             _mm256_mul_ps(c(0.5), z),
         ),
         one,

@@ -27,7 +27,7 @@ use super::{Hit, Ray, ShearedRay, TriHit, Triangle, Wide4Intersector, WideNode, 
 use super::{LOOSE, STACK};
 use crate::geometry::accel::{intersect_record, keep_closest};
 use crate::geometry::triangle::{EDGE_ABS, EDGE_REL, LOOSEN};
-use crate::simd8::{high, le, load8, low, lt};
+use crate::simd8::{abs, high, le, load8, low, lt};
 use glam::Vec3;
 use std::arch::x86_64::*;
 
@@ -69,7 +69,6 @@ unsafe fn pick(is0: __m256, is1: __m256, a: __m256, b: __m256, c: __m256) -> __m
 /// needs it.
 #[inline(always)]
 unsafe fn edges(x: &[__m256; 3], y: &[__m256; 3]) -> ([__m256; 3], bool) {
-    let abs = |v: __m256| _mm256_andnot_ps(_mm256_set1_ps(-0.0), v);
     let (rel, tiny) = (_mm256_set1_ps(EDGE_REL), _mm256_set1_ps(EDGE_ABS));
     let mut e = [_mm256_setzero_ps(); 3];
     let mut sure = [_mm256_setzero_ps(); 3];
