@@ -630,6 +630,44 @@ fn diffuse_shading_in_lanes_equals_the_scalar_code() {
         .collect();
     let (diags, out) = compile_text(extra, &[]);
     blobs.push(("two area lights".into(), out.expect(&diags).blob));
+    // Area lights only (whole rounds shaded in lanes), one attenuated and
+    // in view, with a black material and one without a lobe, under each
+    // renderer.
+    let area_only = r#"<scene>
+  <camera eye="0 1 -3" view="0 -0.2 1" fov="60" width="24" height="16"/>
+  <renderer type="pathtracing" samplesPerPixel="4"/>
+  <material id="w"><diffuse><albedo value="0.6 0.5 0.4"/></diffuse></material>
+  <material id="k"><diffuse><albedo value="0 0 0"/></diffuse></material>
+  <material id="n"><compound></compound></material>
+  <triangleMesh><material ref="w"/>
+    <polygon><vertex v="-3 0 -3"/><vertex v="-3 0 3"/><vertex v="3 0 3"/><vertex v="3 0 -3"/></polygon>
+    <polygon><vertex v="-1 0 0"/><vertex v="1 0 0"/><vertex v="1 1 0"/><vertex v="-1 1 0"/></polygon>
+  </triangleMesh>
+  <triangleMesh><material ref="k"/>
+    <polygon><vertex v="1.2 0 0"/><vertex v="1.2 1 0"/><vertex v="2 1 0.5"/><vertex v="2 0 0.5"/></polygon>
+  </triangleMesh>
+  <triangleMesh><material ref="n"/>
+    <polygon><vertex v="-1.2 0 0"/><vertex v="-1.2 1 0"/><vertex v="-2 1 0.5"/><vertex v="-2 0 0.5"/></polygon>
+  </triangleMesh>
+  <light type="area" power="40"><triangleMesh>
+    <polygon><vertex v="-0.5 2 -0.5"/><vertex v="0.5 2 -0.5"/><vertex v="0.5 2 0.5"/><vertex v="-0.5 2 0.5"/></polygon>
+  </triangleMesh></light>
+  <light type="area" power="20 10 5" attenuation="0.5 0.2 1"><triangleMesh>
+    <triangle><vertex v="-0.4 0.01 -1"/><vertex v="0.4 0.01 -1"/><vertex v="-0.4 0.8 -1.2"/></triangle>
+  </triangleMesh></light>
+</scene>"#;
+    for renderer in [
+        r#"type="pathtracing" samplesPerPixel="4""#,
+        r#"type="pathtracing" samplesPerPixel="4" directOnly="true""#,
+        r#"type="recursiveRaytracing" maxDepth="2" samplesPerPixel="4""#,
+    ] {
+        let text = area_only.replace(r#"type="pathtracing" samplesPerPixel="4""#, renderer);
+        let (diags, out) = compile_text(&text, &[]);
+        blobs.push((
+            format!("area lights only, {renderer}"),
+            out.expect(&diags).blob,
+        ));
+    }
     for (name, bytes) in &blobs {
         let buf = formats::AlignedBuf::new(bytes);
         let blob = formats::Blob::parse(buf.as_bytes()).unwrap();
@@ -667,5 +705,5 @@ fn diffuse_shading_in_lanes_equals_the_scalar_code() {
             );
         }
     }
-    assert!(diffuse >= 8, "only {diffuse} diffuse scenes");
+    assert!(diffuse >= 11, "only {diffuse} diffuse scenes");
 }

@@ -237,7 +237,8 @@ fn pick_emitter(
     first: u32,
     count: u32,
     u: f32,
-    sp: &SurfacePoint,
+    p: Vec3,
+    ng: Vec3,
 ) -> Option<(usize, f32)> {
     let tris = lights
         .blob
@@ -246,7 +247,7 @@ fn pick_emitter(
     let (k, p_tri) = sample_cdf(tris.len(), |i| tris[i].cdf, u)?;
     let e = first as usize + k;
     let g = lights.emitters.get(e)?;
-    if p_tri <= 0.0 || g.area <= 0.0 || g.n == Vec3::ZERO || g.unlit(sp.p, sp.ng) {
+    if p_tri <= 0.0 || g.area <= 0.0 || g.n == Vec3::ZERO || g.unlit(p, ng) {
         return None;
     }
     Some((e, p_tri))
@@ -323,7 +324,7 @@ pub fn sample(
             area: light_area,
             ..
         } => {
-            let (e, p_tri) = pick_emitter(lights, first, count, u[0], sp)?;
+            let (e, p_tri) = pick_emitter(lights, first, count, u[0], sp.p, sp.ng)?;
             let g = &lights.emitters[e];
             let (v, cross, area, n_light) = (g.v, g.cross, g.area, g.n);
             // By solid angle where the triangle subtends enough of it, else
@@ -618,8 +619,11 @@ pub fn queue_samples_v<V: Variant>(
     // With one diffuse lobe, MIS weighs the whole value (set `All`); any
     // other set has no value to weigh.
     let at = lanes::At {
-        sp,
-        lobe,
+        p: sp.p,
+        p_err: sp.p_err,
+        ng: sp.ng,
+        albedo: lobe.albedo,
+        n: lobe.n,
         mis: V::AREA_LIGHT && mis == Some(LobeSet::All),
     };
     for (li, light) in lights.blob.manifest.lights.iter().enumerate() {

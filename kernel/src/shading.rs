@@ -519,6 +519,21 @@ impl<'a> Materials<'a> {
         })
     }
 
+    /// The albedo of every material's one diffuse lobe, zero for a material
+    /// with no lobe, as [`Materials::bsdf_in`] resolves them in a variant
+    /// with one diffuse lobe and no maps; `None` if some material is neither
+    /// (its lobe's albedo is looked up, or it has more than one).
+    pub fn diffuse_albedos(&self) -> Option<Vec<Vec3>> {
+        self.constant_diffuse
+            .iter()
+            .zip(&self.paths)
+            .map(|(c, paths)| match c {
+                Some(albedo) => Some(*albedo),
+                None => paths.is_empty().then_some(Vec3::ZERO),
+            })
+            .collect()
+    }
+
     /// The texture with this manifest index (black if out of range).
     pub fn texture(&self, i: u32) -> Option<&Texture<'a>> {
         self.textures.get(i as usize)

@@ -22,7 +22,6 @@
 use super::{EmitterGeom, Lights, SHADOW_EPSILON};
 use crate::geometry::{gamma, Ray};
 use crate::sampling::{spherical_range_tans, SphericalTriangle, MIN_SPHERICAL_SAMPLE_AREA};
-use crate::shading::{Lobe, SurfacePoint};
 use crate::simd8::*;
 use formats::Blob;
 use formats::Light;
@@ -216,11 +215,15 @@ struct Chosen {
     alive: u32,
 }
 
-/// A shading point as its light samples need it.
-pub struct At<'a> {
-    pub sp: &'a SurfacePoint,
-    /// Its one diffuse lobe.
-    pub lobe: &'a Lobe,
+/// A shading point as its light samples need it: the point, its error
+/// bound and geometric normal (arriving side), and its one diffuse lobe.
+#[derive(Clone, Copy, Debug)]
+pub struct At {
+    pub p: Vec3,
+    pub p_err: Vec3,
+    pub ng: Vec3,
+    pub albedo: Vec3,
+    pub n: Vec3,
     /// Whether contributions are weighted against BSDF sampling (MIS).
     pub mis: bool,
 }
@@ -247,11 +250,10 @@ impl Pending {
         let Some(&Light::Area { first, count, .. }) = lights.blob.manifest.lights.get(li) else {
             return false;
         };
-        let sp = at.sp;
         // Nothing to queue where the sample gives nothing whatever its
         // point (the scalar code's `None`; an unlit triangle would be left
         // dead by `finish`).
-        let Some((e, p_tri)) = super::pick_emitter(lights, first, count, u[0], sp) else {
+        let Some((e, p_tri)) = super::pick_emitter(lights, first, count, u[0], at.p, at.ng) else {
             return false;
         };
         let (chunk, lane) = (self.len / W, self.len % W);
@@ -262,11 +264,11 @@ impl Pending {
         let c = &mut self.chunks[chunk];
         c.slot[lane] = slot;
         for a in 0..3 {
-            c.p[a][lane] = sp.p[a];
-            c.p_err[a][lane] = sp.p_err[a];
-            c.ng[a][lane] = sp.ng[a];
-            c.albedo[a][lane] = at.lobe.albedo[a];
-            c.n[a][lane] = at.lobe.n[a];
+            c.p[a][lane] = at.p[a];
+            c.p_err[a][lane] = at.p_err[a];
+            c.ng[a][lane] = at.ng[a];
+            c.albedo[a][lane] = at.albedo[a];
+            c.n[a][lane] = at.n[a];
         }
         c.emitter[lane] = e as u32;
         c.u[0][lane] = u[1];

@@ -83,35 +83,14 @@ pub unsafe fn finish(c: &Continuations, out: &mut Vec<Option<(Ray, f32)>>) {
     out.resize(c.len, None);
     for (k, ch) in c.chunks.iter().enumerate().take(c.len.div_ceil(W)) {
         let lanes = (c.len - k * W).min(W);
-        let n = V3::load(&ch.n);
-        let v = cosine_hemisphere(load8(&ch.u[0]), load8(&ch.u[1]));
-        let ng = V3::load(&ch.ng);
-        let zero = _mm256_setzero_ps();
-        let one = _mm256_set1_ps(1.0);
-        // to_world(n, v) with coordinate_system(n) (Duff et al.).
-        let sign = _mm256_or_ps(_mm256_and_ps(n.z, _mm256_set1_ps(-0.0)), one);
-        let a = _mm256_div_ps(_mm256_set1_ps(-1.0), _mm256_add_ps(sign, n.z));
-        let b = _mm256_mul_ps(_mm256_mul_ps(n.x, n.y), a);
-        let neg_sign = _mm256_xor_ps(sign, _mm256_set1_ps(-0.0));
-        let t = V3 {
-            x: _mm256_add_ps(
-                one,
-                _mm256_mul_ps(_mm256_mul_ps(_mm256_mul_ps(sign, n.x), n.x), a),
-            ),
-            y: _mm256_mul_ps(sign, b),
-            z: _mm256_mul_ps(neg_sign, n.x),
-        };
-        let bt = V3 {
-            x: b,
-            y: _mm256_add_ps(sign, _mm256_mul_ps(_mm256_mul_ps(n.y, n.y), a)),
-            z: _mm256_xor_ps(n.y, _mm256_set1_ps(-0.0)),
-        };
-        let wi = t.scale(v.x).add(bt.scale(v.y)).add(n.scale(v.z));
-        // cosine_hemisphere_pdf(n . wi), and the refusals of sample_v.
-        let pdf = _mm256_mul_ps(_mm256_max_ps(n.dot(wi), zero), _mm256_set1_ps(FRAC_1_PI));
-        let refused = or(or(le(wi.dot(ng), zero), le(pdf, zero)), not(wi.finite()));
-        let ok = !(_mm256_movemask_ps(refused) as u32);
-        let o = offset(V3::load(&ch.p), V3::load(&ch.p_err), ng, wi);
+        let (o, wi, pdf, ok) = diffuse_rays(
+            V3::load(&ch.p),
+            V3::load(&ch.p_err),
+            V3::load(&ch.ng),
+            V3::load(&ch.n),
+            load8(&ch.u[0]),
+            load8(&ch.u[1]),
+        );
         let (o, wi) = (o.lanes(), wi.lanes());
         let mut pdfs = [0.0f32; W];
         _mm256_storeu_ps(pdfs.as_mut_ptr(), pdf);
@@ -120,6 +99,50 @@ pub unsafe fn finish(c: &Continuations, out: &mut Vec<Option<(Ray, f32)>>) {
             *r = (ok >> i & 1 != 0).then(|| (Ray::new(at(&o), at(&wi)), pdfs[i]));
         }
     }
+}
+
+/// The continuation of diffuse lobes with normals `n` from points `p`
+/// (error bounds `p_err`, geometric normals `ng` on the arriving side)
+/// with numbers `u0`, `u1`: the new rays' origins and directions, their
+/// densities, and the lanes whose sample is not refused (bit `i`), as
+/// `Bsdf::sample_v` and `spawn_ray` give them.
+#[inline(always)]
+pub(crate) unsafe fn diffuse_rays(
+    p: V3,
+    p_err: V3,
+    ng: V3,
+    n: V3,
+    u0: __m256,
+    u1: __m256,
+) -> (V3, V3, __m256, u32) {
+    let v = cosine_hemisphere(u0, u1);
+    let zero = _mm256_setzero_ps();
+    let one = _mm256_set1_ps(1.0);
+    // to_world(n, v) with coordinate_system(n) (Duff et al.).
+    let sign = _mm256_or_ps(_mm256_and_ps(n.z, _mm256_set1_ps(-0.0)), one);
+    let a = _mm256_div_ps(_mm256_set1_ps(-1.0), _mm256_add_ps(sign, n.z));
+    let b = _mm256_mul_ps(_mm256_mul_ps(n.x, n.y), a);
+    let neg_sign = _mm256_xor_ps(sign, _mm256_set1_ps(-0.0));
+    let t = V3 {
+        x: _mm256_add_ps(
+            one,
+            _mm256_mul_ps(_mm256_mul_ps(_mm256_mul_ps(sign, n.x), n.x), a),
+        ),
+        y: _mm256_mul_ps(sign, b),
+        z: _mm256_mul_ps(neg_sign, n.x),
+    };
+    let bt = V3 {
+        x: b,
+        y: _mm256_add_ps(sign, _mm256_mul_ps(_mm256_mul_ps(n.y, n.y), a)),
+        z: _mm256_xor_ps(n.y, _mm256_set1_ps(-0.0)),
+    };
+    let wi = t.scale(v.x).add(bt.scale(v.y)).add(n.scale(v.z));
+    // cosine_hemisphere_pdf(n . wi), and the refusals of sample_v.
+    let pdf = _mm256_mul_ps(_mm256_max_ps(n.dot(wi), zero), _mm256_set1_ps(FRAC_1_PI));
+    let refused = or(or(le(wi.dot(ng), zero), le(pdf, zero)), not(wi.finite()));
+    let ok = !(_mm256_movemask_ps(refused) as u32);
+    let o = offset(p, p_err, ng, wi);
+    (o, wi, pdf, ok)
 }
 
 /// `(k0 z + k1) z + k2`, the first steps of `sin_cos_quarter`'s

@@ -54,6 +54,9 @@ use crate::variant::Variant;
 use glam::Vec3;
 use std::marker::PhantomData;
 
+#[cfg(target_arch = "x86_64")]
+mod diffuse;
+
 /// The surface hits a path may have before the safety cap stops it.
 pub const SAFETY_CAP: u32 = 1024;
 /// Russian roulette starts after this many bounces.
@@ -130,6 +133,10 @@ pub struct PathTracer<'s, 'a, V: Variant> {
     /// ([`crate::lights::lanes`], `continuation`): variants with one
     /// diffuse lobe, on CPUs with AVX2.
     lanes: bool,
+    /// Whole rounds shaded in lanes ([`diffuse`]): flat diffuse scenes lit
+    /// by area lights only.
+    #[cfg(target_arch = "x86_64")]
+    diffuse: Option<diffuse::DiffuseLanes>,
 }
 
 impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
@@ -143,6 +150,8 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             capped,
             one_at_a_time: false,
             lanes: V::SINGLE_DIFFUSE && lanes_available(),
+            #[cfg(target_arch = "x86_64")]
+            diffuse: diffuse::DiffuseLanes::new::<V>(scene),
         }
     }
 
@@ -152,6 +161,8 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
     pub fn scalar_diffuse(self, yes: bool) -> Self {
         PathTracer {
             lanes: self.lanes && !yes,
+            #[cfg(target_arch = "x86_64")]
+            diffuse: self.diffuse.filter(|_| !yes),
             ..self
         }
     }
@@ -183,17 +194,8 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         let Some(hit) = hit else {
             return false;
         };
-        let ray = p.ray;
-        let sp = SurfacePoint::new_with::<V>(s.blob, &ray, &hit, &s.normals);
-        match p.prev_pdf {
-            None => p.l += p.beta * emitted(s.blob, &sp),
-            Some(pdf) => {
-                let d = hit.t * ray.d.length();
-                if let Some(e) = emitted_along(s.blob, &sp, p.prev_p, d) {
-                    p.l += p.beta * e.radiance * power_heuristic(pdf, e.light_pdf);
-                }
-            }
-        }
+        let sp = SurfacePoint::new_with::<V>(s.blob, &p.ray, &hit, &s.normals);
+        self.add_emission(p, &hit, &sp);
         // The trailing ray of the last shaded hit only looks for emission.
         if p.depth > cfg.max_depth {
             return false;
@@ -254,6 +256,22 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         self.advance(p, bs.weight, bs.pdf, sp.p, stats, || {
             spawn_ray(sp.p, sp.p_err, sp.ng, bs.wi)
         })
+    }
+
+    /// Adds to path `p` the emission its ray meets at `sp` (its `hit`):
+    /// in full from the camera, else weighted against light sampling.
+    #[inline(always)]
+    fn add_emission(&self, p: &mut Path, hit: &Hit, sp: &SurfacePoint) {
+        let blob = self.scene.blob;
+        match p.prev_pdf {
+            None => p.l += p.beta * emitted(blob, sp),
+            Some(pdf) => {
+                let d = hit.t * p.ray.d.length();
+                if let Some(e) = emitted_along(blob, sp, p.prev_p, d) {
+                    p.l += p.beta * e.radiance * power_heuristic(pdf, e.light_pdf);
+                }
+            }
+        }
     }
 
     /// Continues path `p` from the surface point at `at` with a sampled
@@ -326,6 +344,8 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             conts,
             #[cfg(target_arch = "x86_64")]
             cont_rays,
+            #[cfg(target_arch = "x86_64")]
+            light_u,
         } = scratch;
         live.clear();
         live.extend(0..paths.len() as u32);
@@ -356,7 +376,16 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             next.clear();
             #[cfg(target_arch = "x86_64")]
             conts.clear();
-            for (&i, &hit) in live.iter().zip(hits.iter()) {
+            #[cfg(target_arch = "x86_64")]
+            if let Some(dl) = &self.diffuse {
+                // Safety: `diffuse` is set only where the CPU has AVX2.
+                unsafe { self.shade_round(dl, paths, live, hits, shadows, cont_rays, light_u) };
+            }
+            #[cfg(target_arch = "x86_64")]
+            let per_path = self.diffuse.is_none();
+            #[cfg(not(target_arch = "x86_64"))]
+            let per_path = true;
+            for (&i, &hit) in live.iter().zip(hits.iter()).filter(|_| per_path) {
                 let p = &mut paths[i as usize];
                 #[cfg(target_arch = "x86_64")]
                 let go = self.shade(p, hit, bsdf, stats, shadows, conts);
@@ -522,6 +551,9 @@ pub struct PathScratch {
     conts: super::continuation::Continuations,
     #[cfg(target_arch = "x86_64")]
     cont_rays: Vec<Option<(Ray, f32)>>,
+    /// The light samples' numbers of a group of paths shaded in lanes.
+    #[cfg(target_arch = "x86_64")]
+    light_u: Vec<[f32; 3]>,
 }
 
 /// The shadow rays of a round, through the coherent query when they are.
