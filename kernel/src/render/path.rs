@@ -194,8 +194,9 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         let Some(hit) = hit else {
             return false;
         };
-        let sp = SurfacePoint::new_with::<V>(s.blob, &p.ray, &hit, &s.normals);
-        self.add_emission(p, &hit, &sp);
+        let ray = p.ray;
+        let sp = SurfacePoint::new_with::<V>(s.blob, &ray, &hit, &s.normals);
+        self.add_emission(p, &ray, &hit, &sp);
         // The trailing ray of the last shaded hit only looks for emission.
         if p.depth > cfg.max_depth {
             return false;
@@ -258,15 +259,15 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         })
     }
 
-    /// Adds to path `p` the emission its ray meets at `sp` (its `hit`):
+    /// Adds to path `p` the emission its `ray` meets at `sp` (its `hit`):
     /// in full from the camera, else weighted against light sampling.
     #[inline(always)]
-    fn add_emission(&self, p: &mut Path, hit: &Hit, sp: &SurfacePoint) {
+    fn add_emission(&self, p: &mut Path, ray: &Ray, hit: &Hit, sp: &SurfacePoint) {
         let blob = self.scene.blob;
         match p.prev_pdf {
             None => p.l += p.beta * emitted(blob, sp),
             Some(pdf) => {
-                let d = hit.t * p.ray.d.length();
+                let d = hit.t * ray.d.length();
                 if let Some(e) = emitted_along(blob, sp, p.prev_p, d) {
                     p.l += p.beta * e.radiance * power_heuristic(pdf, e.light_pdf);
                 }
@@ -323,6 +324,11 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
     /// tracing the paths one by one; the batches let the intersector
     /// overlap the rays' memory waits.
     fn trace_paths(&self, scratch: &mut PathScratch, stats: &mut RenderStats) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(dl) = &self.diffuse {
+            // Safety: `diffuse` is set only where the CPU has AVX2.
+            return unsafe { self.trace_diffuse(dl, scratch, stats) };
+        }
         let one = OneAtATime(&self.scene.accel);
         let accel: &dyn Intersector = if self.one_at_a_time {
             &one
@@ -344,8 +350,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             conts,
             #[cfg(target_arch = "x86_64")]
             cont_rays,
-            #[cfg(target_arch = "x86_64")]
-            light_u,
+            ..
         } = scratch;
         live.clear();
         live.extend(0..paths.len() as u32);
@@ -376,16 +381,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             next.clear();
             #[cfg(target_arch = "x86_64")]
             conts.clear();
-            #[cfg(target_arch = "x86_64")]
-            if let Some(dl) = &self.diffuse {
-                // Safety: `diffuse` is set only where the CPU has AVX2.
-                unsafe { self.shade_round(dl, paths, live, hits, shadows, cont_rays, light_u) };
-            }
-            #[cfg(target_arch = "x86_64")]
-            let per_path = self.diffuse.is_none();
-            #[cfg(not(target_arch = "x86_64"))]
-            let per_path = true;
-            for (&i, &hit) in live.iter().zip(hits.iter()).filter(|_| per_path) {
+            for (&i, &hit) in live.iter().zip(hits.iter()) {
                 let p = &mut paths[i as usize];
                 #[cfg(target_arch = "x86_64")]
                 let go = self.shade(p, hit, bsdf, stats, shadows, conts);
@@ -404,69 +400,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                 // light, below: one pass over the paths instead of two.)
                 unsafe { super::continuation::finish(conts, cont_rays) };
             }
-            #[cfg(target_arch = "x86_64")]
-            let reserved = !shadows.pending.is_empty();
-            #[cfg(target_arch = "x86_64")]
-            if reserved {
-                // Safety: `lanes` is set only where the CPU has AVX2.
-                stats.guarded += unsafe {
-                    crate::lights::lanes::finish(
-                        &mut shadows.pending,
-                        &self.scene.lights,
-                        &mut shadows.rays,
-                        &mut shadows.contrib,
-                        &mut shadows.live,
-                    )
-                };
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            let reserved = false;
-            occluded.clear();
-            occluded.resize(shadows.len(), false);
-            let flat = match &self.scene.accel {
-                Accel::Flat(f) if !self.one_at_a_time && !coherent => Some(f),
-                _ => None,
-            };
-            if let Some(f) = flat.filter(|_| reserved && self.scene.lights.shadows) {
-                // The flat intersector skips the entries without a sample
-                // itself (no copy of the others).
-                stats.shadow_rays += f.blocked(&shadows.rays, &shadows.live, occluded) as u64;
-            } else if !reserved {
-                // Without `shadows` nothing can cast one: every sample counts.
-                if self.scene.lights.shadows {
-                    any_hits(accel, coherent, &shadows.rays, occluded);
-                    stats.shadow_rays += shadows.len() as u64;
-                }
-            } else {
-                // Entries reserved for samples that gave none are skipped
-                // (marked occluded) and not traced.
-                traced.clear();
-                traced.extend(
-                    shadows
-                        .rays
-                        .iter()
-                        .zip(&shadows.live)
-                        .filter(|(_, &l)| l)
-                        .map(|(r, _)| *r),
-                );
-                let mut answers = std::mem::take(traced_hits);
-                answers.clear();
-                answers.resize(traced.len(), false);
-                if self.scene.lights.shadows {
-                    any_hits(accel, coherent, traced, &mut answers);
-                    stats.shadow_rays += traced.len() as u64;
-                }
-                let mut k = 0;
-                for (occ, &l) in occluded.iter_mut().zip(&shadows.live) {
-                    if l {
-                        *occ = answers[k];
-                        k += 1;
-                    } else {
-                        *occ = true;
-                    }
-                }
-                *traced_hits = answers;
-            }
+            self.trace_shadows(coherent, shadows, occluded, traced, traced_hits, stats);
             // Every path shaded in this round, continuing or not: its
             // direct light, then its continuation if one was queued for
             // lanes (in the order queued).
@@ -474,19 +408,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             let mut k = 0;
             for &i in live.iter() {
                 let p = &mut paths[i as usize];
-                if let Some((beta, first, end)) = p.direct.take() {
-                    let (first, end) = (first as usize, end as usize);
-                    let mut sum = Vec3::ZERO;
-                    for (&c, &occ) in shadows.contrib[first..end]
-                        .iter()
-                        .zip(&occluded[first..end])
-                    {
-                        if !occ {
-                            sum += c;
-                        }
-                    }
-                    p.l += beta * sum;
-                }
+                p.add_direct(shadows, occluded);
                 #[cfg(target_arch = "x86_64")]
                 if std::mem::take(&mut p.pending) {
                     let (albedo, at) = (p.pending_albedo, p.pending_at);
@@ -501,6 +423,89 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             }
             std::mem::swap(live, next);
             coherent = false;
+        }
+    }
+
+    /// The round's shadow rays: the area-light samples queued for lanes
+    /// finished first, then every entry that holds a sample traced
+    /// (`occluded` answers for each entry, and is set for those without).
+    fn trace_shadows(
+        &self,
+        coherent: bool,
+        shadows: &mut ShadowQueue,
+        occluded: &mut Vec<bool>,
+        traced: &mut Vec<(Ray, f32)>,
+        traced_hits: &mut Vec<bool>,
+        stats: &mut RenderStats,
+    ) {
+        let one = OneAtATime(&self.scene.accel);
+        let accel: &dyn Intersector = if self.one_at_a_time {
+            &one
+        } else {
+            &self.scene.accel
+        };
+        #[cfg(target_arch = "x86_64")]
+        let reserved = !shadows.pending.is_empty();
+        #[cfg(target_arch = "x86_64")]
+        if reserved {
+            // Safety: `lanes` is set only where the CPU has AVX2.
+            stats.guarded += unsafe {
+                crate::lights::lanes::finish(
+                    &mut shadows.pending,
+                    &self.scene.lights,
+                    &mut shadows.rays,
+                    &mut shadows.contrib,
+                    &mut shadows.live,
+                )
+            };
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let reserved = false;
+        occluded.clear();
+        occluded.resize(shadows.len(), false);
+        let flat = match &self.scene.accel {
+            Accel::Flat(f) if !self.one_at_a_time && !coherent => Some(f),
+            _ => None,
+        };
+        if let Some(f) = flat.filter(|_| reserved && self.scene.lights.shadows) {
+            // The flat intersector skips the entries without a sample
+            // itself (no copy of the others).
+            stats.shadow_rays += f.blocked(&shadows.rays, &shadows.live, occluded) as u64;
+        } else if !reserved {
+            // Without `shadows` nothing can cast one: every sample counts.
+            if self.scene.lights.shadows {
+                any_hits(accel, coherent, &shadows.rays, occluded);
+                stats.shadow_rays += shadows.len() as u64;
+            }
+        } else {
+            // Entries reserved for samples that gave none are skipped
+            // (marked occluded) and not traced.
+            traced.clear();
+            traced.extend(
+                shadows
+                    .rays
+                    .iter()
+                    .zip(&shadows.live)
+                    .filter(|(_, &l)| l)
+                    .map(|(r, _)| *r),
+            );
+            let mut answers = std::mem::take(traced_hits);
+            answers.clear();
+            answers.resize(traced.len(), false);
+            if self.scene.lights.shadows {
+                any_hits(accel, coherent, traced, &mut answers);
+                stats.shadow_rays += traced.len() as u64;
+            }
+            let mut k = 0;
+            for (occ, &l) in occluded.iter_mut().zip(&shadows.live) {
+                if l {
+                    *occ = answers[k];
+                    k += 1;
+                } else {
+                    *occ = true;
+                }
+            }
+            *traced_hits = answers;
         }
     }
 }
@@ -530,6 +535,27 @@ pub struct Path {
     pending_at: Vec3,
 }
 
+impl Path {
+    /// Adds the direct light of the path's last shaded hit: the
+    /// contributions of its shadow entries that are not `occluded`.
+    #[inline(always)]
+    fn add_direct(&mut self, shadows: &ShadowQueue, occluded: &[bool]) {
+        if let Some((beta, first, end)) = self.direct.take() {
+            let (first, end) = (first as usize, end as usize);
+            let mut sum = Vec3::ZERO;
+            for (&c, &occ) in shadows.contrib[first..end]
+                .iter()
+                .zip(&occluded[first..end])
+            {
+                if !occ {
+                    sum += c;
+                }
+            }
+            self.l += beta * sum;
+        }
+    }
+}
+
 /// A thread's buffers for [`PathTracer`], reused from tile to tile.
 #[derive(Clone, Debug, Default)]
 pub struct PathScratch {
@@ -551,9 +577,12 @@ pub struct PathScratch {
     conts: super::continuation::Continuations,
     #[cfg(target_arch = "x86_64")]
     cont_rays: Vec<Option<(Ray, f32)>>,
-    /// The light samples' numbers of a group of paths shaded in lanes.
+    /// The light samples' numbers of a group of paths shaded in lanes,
+    /// and the next round's rays.
     #[cfg(target_arch = "x86_64")]
     light_u: Vec<[f32; 3]>,
+    #[cfg(target_arch = "x86_64")]
+    next_queries: Vec<(Ray, f32)>,
 }
 
 /// The shadow rays of a round, through the coherent query when they are.

@@ -17,11 +17,13 @@
 //! does the scalar code's operations in the same order, so the paths are
 //! the same bit for bit as shaded one at a time.
 
-use super::{Path, PathTracer};
-use crate::geometry::{gamma, Hit, Ray};
+use super::{Path, PathScratch, PathTracer, PREFETCH_FROM, RR_AFTER, SAFETY_CAP};
+use crate::geometry::bvh4::prefetch_record;
+use crate::geometry::{gamma, Hit, Intersector, OneAtATime, Ray};
 use crate::lights::lanes::At;
 use crate::lights::ShadowQueue;
 use crate::render::continuation::diffuse_rays;
+use crate::render::RenderStats;
 use crate::scene::Scene;
 use crate::shading::{front_normal, LobeSet, SurfacePoint};
 use crate::simd8::*;
@@ -58,10 +60,15 @@ impl DiffuseLanes {
 #[derive(Clone, Copy, Default)]
 struct Group {
     len: usize,
-    /// The path of each lane, its lobe's albedo, and whether it continues.
+    /// The path of each lane, its throughput, its lobe's albedo, whether
+    /// it continues, whether Russian roulette plays (all ones) and its
+    /// number.
     path: [u32; W],
-    albedo: [Vec3; W],
+    beta: [[f32; W]; 3],
+    albedo: [[f32; W]; 3],
     continues: [bool; W],
+    rr: [f32; W],
+    u_rr: [f32; W],
     /// The hit triangle, the barycentrics, the ray's direction, the
     /// triangle's front normal, and the continuation's two numbers.
     v: [[[f32; W]; 3]; 3],
@@ -72,36 +79,118 @@ struct Group {
 }
 
 impl<V: Variant> PathTracer<'_, '_, V> {
-    /// Shades the round's paths `live` at their `hits` (`None`: the ray
-    /// left the scene) as `shade` does with lanes: the light samples into
-    /// `shadows`, the continuations into `cont_rays` (in the order of the
-    /// paths that have one, `Path::pending` set). `light_u` is scratch.
+    /// `trace_paths` for a scene [`DiffuseLanes`] describes: each round's
+    /// closest hits, its shading step ([`PathTracer::shade_round`], which
+    /// also takes the continuations and so gives the next round's rays),
+    /// its shadow rays, then each path's direct light.
     ///
     /// # Safety
     /// The CPU must support AVX2 (`DiffuseLanes::new` checks it).
     #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn trace_diffuse(
+        &self,
+        dl: &DiffuseLanes,
+        scratch: &mut PathScratch,
+        stats: &mut RenderStats,
+    ) {
+        let one = OneAtATime(&self.scene.accel);
+        let accel: &dyn Intersector = if self.one_at_a_time {
+            &one
+        } else {
+            &self.scene.accel
+        };
+        let PathScratch {
+            paths,
+            live,
+            next,
+            queries,
+            next_queries,
+            hits,
+            shadows,
+            occluded,
+            traced,
+            traced_hits,
+            light_u,
+            ..
+        } = scratch;
+        live.clear();
+        live.extend(0..paths.len() as u32);
+        queries.clear();
+        queries.extend(paths.iter().map(|p| (p.ray, f32::INFINITY)));
+        // The first round's rays are camera rays of neighbouring pixels
+        // (and their shadow rays): coherent.
+        let mut coherent = true;
+        while !live.is_empty() {
+            hits.clear();
+            hits.resize(queries.len(), None);
+            if coherent {
+                accel.closest_hits_coherent(queries, hits);
+            } else {
+                accel.closest_hits(queries, hits);
+            }
+            let blob = self.scene.blob;
+            if blob.triangles.len() > PREFETCH_FROM {
+                for h in hits.iter().flatten() {
+                    let t = h.tri as usize;
+                    prefetch_record(blob.triangles, t);
+                    prefetch_record(blob.tri_info, t);
+                }
+            }
+            shadows.clear();
+            next.clear();
+            next_queries.clear();
+            self.shade_round(
+                dl,
+                paths,
+                live,
+                queries,
+                hits,
+                shadows,
+                next,
+                next_queries,
+                light_u,
+                stats,
+            );
+            self.trace_shadows(coherent, shadows, occluded, traced, traced_hits, stats);
+            for &i in live.iter() {
+                paths[i as usize].add_direct(shadows, occluded);
+            }
+            std::mem::swap(live, next);
+            std::mem::swap(queries, next_queries);
+            coherent = false;
+        }
+    }
+
+    /// Shades the round's paths `live`, whose rays `queries` met `hits`
+    /// (`None`: the ray left the scene), as `shade` and `advance` do with
+    /// lanes: the light samples into `shadows`, and the paths that go on
+    /// into `next` with their new rays in `next_queries`. `light_u` is
+    /// scratch.
+    #[target_feature(enable = "avx2")]
     #[allow(clippy::too_many_arguments)]
-    pub(super) unsafe fn shade_round(
+    unsafe fn shade_round(
         &self,
         dl: &DiffuseLanes,
         paths: &mut [Path],
         live: &[u32],
+        queries: &[(Ray, f32)],
         hits: &[Option<Hit>],
         shadows: &mut ShadowQueue,
-        cont_rays: &mut Vec<Option<(Ray, f32)>>,
+        next: &mut Vec<u32>,
+        next_queries: &mut Vec<(Ray, f32)>,
         light_u: &mut Vec<[f32; 3]>,
+        stats: &mut RenderStats,
     ) {
         let s = self.scene;
         let cfg = &self.config;
         let blob = s.blob;
         let lights = blob.manifest.lights.len();
-        cont_rays.clear();
         let mut g = Group::default();
-        for (live, hits) in live.chunks(W).zip(hits.chunks(W)) {
+        for ((live, queries), hits) in live.chunks(W).zip(queries.chunks(W)).zip(hits.chunks(W)) {
             // Per path: emission, the end of the path, the numbers.
             g.len = 0;
             light_u.clear();
-            for (&i, hit) in live.iter().zip(hits) {
+            for ((&i, (ray, _)), hit) in live.iter().zip(queries).zip(hits) {
                 let p = &mut paths[i as usize];
                 let Some(hit) = hit else {
                     continue;
@@ -109,8 +198,8 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                 let t = hit.tri as usize;
                 let info = blob.tri_info[t];
                 if info.light != NO_LIGHT {
-                    let sp = SurfacePoint::new_with::<V>(blob, &p.ray, hit, &s.normals);
-                    self.add_emission(p, hit, &sp);
+                    let sp = SurfacePoint::new_with::<V>(blob, ray, hit, &s.normals);
+                    self.add_emission(p, ray, hit, &sp);
                 }
                 // The trailing ray of the last shaded hit only looks for
                 // emission; a material without a lobe ends the path.
@@ -128,11 +217,16 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                     light_u.push([p.rng.uniform(), p.rng.uniform(), p.rng.uniform()]);
                 }
                 let j = g.len;
+                // Russian roulette's number too, drawn here: nothing is
+                // drawn between it and the direction's (and a path that
+                // stops before roulette draws nothing more).
+                let rr = continues && cfg.russian_roulette && p.depth + 1 > RR_AFTER;
                 if continues {
                     // The lobe choice's number, unused with one lobe.
                     p.rng.uniform();
                     g.u[0][j] = p.rng.uniform();
                     g.u[1][j] = p.rng.uniform();
+                    g.u_rr[j] = if rr { p.rng.uniform() } else { 0.0 };
                 }
                 let v = blob.triangles[t].v;
                 let ng_front = match s.normals.get(t) {
@@ -144,11 +238,13 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                         gv[a][j] = vk[a];
                     }
                     g.b[a][j] = hit.b[a];
-                    g.d[a][j] = p.ray.d[a];
+                    g.d[a][j] = ray.d[a];
                     g.ng_front[a][j] = ng_front[a];
+                    g.albedo[a][j] = albedo[a];
+                    g.beta[a][j] = p.beta[a];
                 }
+                g.rr[j] = if rr { ONES } else { 0.0 };
                 g.path[j] = i;
-                g.albedo[j] = albedo;
                 g.continues[j] = continues;
                 g.len += 1;
             }
@@ -169,21 +265,40 @@ impl<V: Variant> PathTracer<'_, '_, V> {
             let side = _mm256_blendv_ps(_mm256_set1_ps(-1.0), _mm256_set1_ps(1.0), front);
             let ng = ng_front.scale(side);
             let (o, wi, pdf, ok) = diffuse_rays(pt, p_err, ng, ng, load8(&g.u[0]), load8(&g.u[1]));
+            // advance: the throughput, Russian roulette.
+            let beta = V3::load(&g.beta).mul(V3::load(&g.albedo));
+            let finite = beta.finite();
+            let q = _mm256_min_ps(
+                _mm256_max_ps(_mm256_max_ps(beta.x, beta.y), beta.z),
+                _mm256_set1_ps(1.0),
+            );
+            let rr = load8(&g.rr);
+            let dies = and(rr, not(lt(load8(&g.u_rr), q)));
+            let kept = beta.div(q);
+            let beta = V3 {
+                x: _mm256_blendv_ps(beta.x, kept.x, rr),
+                y: _mm256_blendv_ps(beta.y, kept.y, rr),
+                z: _mm256_blendv_ps(beta.z, kept.z, rr),
+            };
+            let finite = _mm256_movemask_ps(finite) as u32;
+            let dies = _mm256_movemask_ps(dies) as u32;
             let (pt, p_err, ng, o, wi) =
                 (pt.lanes(), p_err.lanes(), ng.lanes(), o.lanes(), wi.lanes());
+            let beta = beta.lanes();
             let mut pdfs = [0.0f32; W];
             _mm256_storeu_ps(pdfs.as_mut_ptr(), pdf);
-            // Per path: the light samples, the direct light, the
-            // continuation.
+            // Per path: the light samples, the direct light, the path's
+            // next ray.
             for j in 0..g.len {
                 let at3 = |x: &[[f32; W]; 3]| Vec3::new(x[0][j], x[1][j], x[2][j]);
-                let p = &mut paths[g.path[j] as usize];
+                let i = g.path[j];
+                let p = &mut paths[i as usize];
                 let continues = g.continues[j];
                 let at = At {
                     p: at3(&pt),
                     p_err: at3(&p_err),
                     ng: at3(&ng),
-                    albedo: g.albedo[j],
+                    albedo: at3(&g.albedo),
                     n: at3(&ng),
                     mis: V::AREA_LIGHT && continues,
                 };
@@ -195,13 +310,28 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                     }
                 }
                 p.direct = Some((p.beta, first, shadows.len() as u32));
-                if continues {
-                    cont_rays
-                        .push((ok >> j & 1 != 0).then(|| (Ray::new(at3(&o), at3(&wi)), pdfs[j])));
-                    p.pending = true;
-                    p.pending_albedo = g.albedo[j];
-                    p.pending_at = at.p;
+                // advance's steps, in its order.
+                if !continues || ok >> j & 1 == 0 {
+                    continue;
                 }
+                if finite >> j & 1 == 0 {
+                    stats.guarded += 1;
+                    continue;
+                }
+                if dies >> j & 1 != 0 {
+                    continue;
+                }
+                if self.capped && p.depth + 1 == SAFETY_CAP {
+                    stats.depth_capped += 1;
+                    continue;
+                }
+                p.beta = at3(&beta);
+                p.prev_pdf = Some(pdfs[j]);
+                p.prev_p = at.p;
+                p.depth += 1;
+                stats.bounce_rays += 1;
+                next.push(i);
+                next_queries.push((Ray::new(at3(&o), at3(&wi)), f32::INFINITY));
             }
         }
     }
