@@ -587,6 +587,23 @@ impl ShadowQueue {
         self.live.push(false);
     }
 
+    /// [`ShadowQueue::reserve`] `n` times.
+    pub fn reserve_n(&mut self, n: usize) {
+        let len = self.len() + n;
+        self.rays.resize(
+            len,
+            (
+                Ray {
+                    o: Vec3::ZERO,
+                    d: Vec3::Z,
+                },
+                0.0,
+            ),
+        );
+        self.contrib.resize(len, Vec3::ZERO);
+        self.live.resize(len, false);
+    }
+
     pub fn len(&self) -> usize {
         self.rays.len()
     }

@@ -31,8 +31,10 @@ use std::arch::x86_64::*;
 use std::f32::consts::FRAC_1_PI;
 
 /// Area-light samples whose triangle is chosen, waiting for [`finish`]
-/// to pick the point on it and the rest: eight to a chunk, stored lane by lane so that `finish`
-/// loads each quantity of eight samples at once.
+/// to pick the point on it and the rest: eight to a chunk, stored lane by
+/// lane so that `finish` loads each quantity of eight samples at once
+/// (and [`Pending::queue_lanes`] stores eight, across two chunks where
+/// they straddle).
 #[derive(Clone, Debug, Default)]
 pub struct Pending {
     chunks: Vec<Chunk>,
@@ -95,6 +97,13 @@ pub struct EmitterColumns {
     centroid: [Vec<f64>; 3],
     max_edge2: Vec<f64>,
     cross: [Vec<f64>; 3],
+    /// What [`Pending::queue_lanes`] reads: the light's CDF up to the
+    /// triangle (`EmitterTri::cdf`), the largest coordinate magnitude
+    /// (`EmitterGeom::reach`), and all ones where the triangle can be
+    /// sampled at all (positive area, a normal).
+    cdf: Vec<f32>,
+    reach: Vec<f32>,
+    usable: Vec<f32>,
 }
 
 impl EmitterColumns {
@@ -136,7 +145,12 @@ impl EmitterColumns {
             c.light_area.push(light_area);
             c.area.push(g.area);
             c.max_edge2.push(g.setup.max_edge2);
+            c.reach.push(g.reach);
+            // pick_emitter's refusals that depend on the triangle alone.
+            let usable = !(g.area <= 0.0 || g.n == Vec3::ZERO);
+            c.usable.push(if usable { ONES } else { 0.0 });
         }
+        c.cdf = blob.emitter_tris.iter().map(|e| e.cdf).collect();
         c
     }
 
@@ -228,15 +242,102 @@ pub struct At {
     pub mis: bool,
 }
 
+/// Eight shading points as [`Pending::queue_lanes`] takes them, lane by
+/// lane ([`At`]'s fields; `mis` all ones where weighted).
+#[derive(Clone, Copy)]
+pub(crate) struct AtLanes {
+    pub(crate) p: V3,
+    pub(crate) p_err: V3,
+    pub(crate) ng: V3,
+    pub(crate) albedo: V3,
+    pub(crate) n: V3,
+    pub(crate) mis: __m256,
+}
+
+/// `col[e]` for each lane's index `e` (in bounds: `queue_lanes` checks
+/// the light's range).
+#[inline(always)]
+unsafe fn gather(col: &[f32], e: __m256i) -> __m256 {
+    _mm256_i32gather_ps::<4>(col.as_ptr(), e)
+}
+
+/// The stores of [`Pending::queue_lanes`]: a quantity's eight lanes
+/// permuted by `perm` (compacted, then turned to start at the first free
+/// lane), stored in the lanes `here` of the chunk and, if they `spill`
+/// over its end, the lanes `there` of the next.
+struct Put {
+    perm: __m256i,
+    here: __m256i,
+    there: __m256i,
+    spill: bool,
+}
+
+impl Put {
+    #[inline(always)]
+    unsafe fn f32(&self, a: &mut [f32; W], b: &mut [f32; W], v: __m256) {
+        let v = _mm256_permutevar8x32_ps(v, self.perm);
+        _mm256_maskstore_ps(a.as_mut_ptr(), self.here, v);
+        if self.spill {
+            _mm256_maskstore_ps(b.as_mut_ptr(), self.there, v);
+        }
+    }
+
+    #[inline(always)]
+    unsafe fn u32(&self, a: &mut [u32; W], b: &mut [u32; W], v: __m256i) {
+        let v = _mm256_permutevar8x32_epi32(v, self.perm);
+        _mm256_maskstore_epi32(a.as_mut_ptr().cast(), self.here, v);
+        if self.spill {
+            _mm256_maskstore_epi32(b.as_mut_ptr().cast(), self.there, v);
+        }
+    }
+
+    /// Lane values already in place: `v` in this chunk, `v + next` in
+    /// the next.
+    #[inline(always)]
+    unsafe fn u32_unpermuted(&self, a: &mut [u32; W], b: &mut [u32; W], v: __m256i, next: __m256i) {
+        _mm256_maskstore_epi32(a.as_mut_ptr().cast(), self.here, v);
+        if self.spill {
+            _mm256_maskstore_epi32(b.as_mut_ptr().cast(), self.there, _mm256_add_epi32(v, next));
+        }
+    }
+}
+
+/// For each mask of eight lanes, the lanes set in it in order (then
+/// zeros): the permutation that packs the lanes a mask keeps.
+static COMPACT: [[u32; W]; 256] = {
+    let mut t = [[0u32; W]; 256];
+    let mut m = 0;
+    while m < 256 {
+        let (mut i, mut k) = (0, 0);
+        while i < W {
+            if m >> i & 1 != 0 {
+                t[m][k] = i as u32;
+                k += 1;
+            }
+            i += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
 impl Pending {
-    /// Empties the queue, keeping its chunks for reuse (lanes past `len`
-    /// are never read).
+    /// Empties the queue, keeping its columns for reuse.
     pub fn clear(&mut self) {
         self.len = 0;
     }
 
     pub fn is_empty(&self) -> bool {
         self.len == 0
+    }
+
+    /// Makes room for eight more samples (a chunk past the one `len` is
+    /// in, as the lane stores need).
+    #[inline(always)]
+    fn room(&mut self) {
+        while self.chunks.len() < self.len / W + 2 {
+            self.chunks.push(Chunk::default());
+        }
     }
 
     /// The first half of an area-light sample of light `li` at `at` with
@@ -276,6 +377,163 @@ impl Pending {
         c.p_tri[lane] = p_tri;
         c.mis[lane] = if at.mis { ONES } else { 0.0 };
         true
+    }
+
+    /// [`Pending::queue`] for eight shading points at once, the lanes of
+    /// `on`: each lane's triangle of light `li` by the CDF (a binary
+    /// search in lanes, the scalar one's steps), the same refusals, and
+    /// the samples kept stored in lane order with shadow entries `slot`,
+    /// `slot + 1`, ... Returns the lanes kept (bit `i`).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(crate) unsafe fn queue_lanes(
+        &mut self,
+        lights: &Lights,
+        li: usize,
+        at: &AtLanes,
+        u: [__m256; 3],
+        on: u32,
+        slot: u32,
+    ) -> u32 {
+        let Some(&Light::Area { first, count, .. }) = lights.blob.manifest.lights.get(li) else {
+            return 0;
+        };
+        let cols = &lights.columns;
+        let end = (first as usize).checked_add(count as usize);
+        if count == 0 || end.is_none_or(|end| end > cols.cdf.len()) || end > Some(i32::MAX as usize)
+        {
+            return 0;
+        }
+        // sample_cdf: the first entry above u, and its probability.
+        let cdf = cols.cdf.as_ptr().add(first as usize);
+        let one = _mm256_set1_epi32(1);
+        let (mut lo, mut hi) = (_mm256_setzero_si256(), _mm256_set1_epi32(count as i32 - 1));
+        loop {
+            let active = _mm256_cmpgt_epi32(hi, lo);
+            if _mm256_movemask_epi8(active) == 0 {
+                break;
+            }
+            let mid = _mm256_add_epi32(lo, _mm256_srli_epi32::<1>(_mm256_sub_epi32(hi, lo)));
+            let c = _mm256_mask_i32gather_ps::<4>(
+                _mm256_setzero_ps(),
+                cdf,
+                mid,
+                _mm256_castsi256_ps(active),
+            );
+            let left = _mm256_castps_si256(lt(u[0], c));
+            hi = _mm256_blendv_epi8(hi, mid, _mm256_and_si256(active, left));
+            lo = _mm256_blendv_epi8(
+                lo,
+                _mm256_add_epi32(mid, one),
+                _mm256_andnot_si256(left, active),
+            );
+        }
+        let at_lo = _mm256_i32gather_ps::<4>(cdf, lo);
+        let after_first = _mm256_cmpgt_epi32(lo, _mm256_setzero_si256());
+        let prev = _mm256_mask_i32gather_ps::<4>(
+            _mm256_setzero_ps(),
+            cdf,
+            _mm256_sub_epi32(lo, one),
+            _mm256_castsi256_ps(after_first),
+        );
+        let p_tri = _mm256_sub_ps(at_lo, prev);
+        let e = _mm256_add_epi32(lo, _mm256_set1_epi32(first as i32));
+        // The refusals: no probability, a triangle that cannot be
+        // sampled, and EmitterGeom::unlit (operation for operation).
+        let zero = _mm256_setzero_ps();
+        let v0 = V3 {
+            x: gather(&cols.v[0][0], e),
+            y: gather(&cols.v[0][1], e),
+            z: gather(&cols.v[0][2], e),
+        };
+        let v1 = V3 {
+            x: gather(&cols.v[1][0], e),
+            y: gather(&cols.v[1][1], e),
+            z: gather(&cols.v[1][2], e),
+        };
+        let v2 = V3 {
+            x: gather(&cols.v[2][0], e),
+            y: gather(&cols.v[2][1], e),
+            z: gather(&cols.v[2][2], e),
+        };
+        let n = V3 {
+            x: gather(&cols.n[0], e),
+            y: gather(&cols.n[1], e),
+            z: gather(&cols.n[2], e),
+        };
+        let pa = at.p.abs();
+        let scale = _mm256_add_ps(
+            _mm256_max_ps(_mm256_max_ps(pa.x, pa.y), pa.z),
+            gather(&cols.reach, e),
+        );
+        let tol = _mm256_mul_ps(_mm256_set1_ps(1e-5), scale);
+        let neg_tol = _mm256_xor_ps(tol, _mm256_set1_ps(-0.0));
+        let behind_light = lt(n.dot(at.p.sub(v0)), neg_tol);
+        let away0 = lt(at.ng.dot(v0.sub(at.p)), neg_tol);
+        let away1 = lt(at.ng.dot(v1.sub(at.p)), neg_tol);
+        let away2 = lt(at.ng.dot(v2.sub(at.p)), neg_tol);
+        let unlit = and(
+            or(behind_light, and(and(away0, away1), away2)),
+            gt(tol, zero),
+        );
+        let keep = and(
+            and(not(le(p_tri, zero)), gather(&cols.usable, e)),
+            not(unlit),
+        );
+        let keep = _mm256_movemask_ps(keep) as u32 & on;
+        // The kept lanes, in order, at `len`: lanes `o ..` of its chunk
+        // and, past the chunk's end, the first lanes of the next.
+        self.room();
+        let (c, o) = (self.len / W, self.len % W);
+        let kept = keep.count_ones() as usize;
+        let iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let compact = _mm256_loadu_si256(COMPACT[keep as usize].as_ptr().cast());
+        let from = _mm256_and_si256(
+            _mm256_sub_epi32(iota, _mm256_set1_epi32(o as i32)),
+            _mm256_set1_epi32(W as i32 - 1),
+        );
+        let perm = _mm256_permutevar8x32_epi32(compact, from);
+        let end = _mm256_set1_epi32((o + kept) as i32);
+        let here = _mm256_andnot_si256(
+            _mm256_cmpgt_epi32(_mm256_set1_epi32(o as i32), iota),
+            _mm256_cmpgt_epi32(end, iota),
+        );
+        let spill = o + kept > W;
+        let there = _mm256_cmpgt_epi32(_mm256_sub_epi32(end, _mm256_set1_epi32(W as i32)), iota);
+        let (a, b) = self.chunks.split_at_mut(c + 1);
+        let (a, b) = (&mut a[c], &mut b[0]);
+        let put = Put {
+            perm,
+            here,
+            there,
+            spill,
+        };
+        for (fa, fb, v) in [
+            (&mut a.p, &mut b.p, at.p),
+            (&mut a.p_err, &mut b.p_err, at.p_err),
+            (&mut a.ng, &mut b.ng, at.ng),
+            (&mut a.albedo, &mut b.albedo, at.albedo),
+            (&mut a.n, &mut b.n, at.n),
+        ] {
+            put.f32(&mut fa[0], &mut fb[0], v.x);
+            put.f32(&mut fa[1], &mut fb[1], v.y);
+            put.f32(&mut fa[2], &mut fb[2], v.z);
+        }
+        put.f32(&mut a.u[0], &mut b.u[0], u[1]);
+        put.f32(&mut a.u[1], &mut b.u[1], u[2]);
+        put.f32(&mut a.p_tri, &mut b.p_tri, p_tri);
+        put.f32(&mut a.mis, &mut b.mis, at.mis);
+        put.u32(&mut a.emitter, &mut b.emitter, e);
+        let slots = _mm256_add_epi32(
+            _mm256_sub_epi32(iota, _mm256_set1_epi32(o as i32)),
+            _mm256_set1_epi32(slot as i32),
+        );
+        // Lane `t` of the next chunk is sample `W - o + t` of the eight.
+        put.u32_unpermuted(&mut a.slot, &mut b.slot, slots, _mm256_set1_epi32(W as i32));
+        self.len += keep.count_ones() as usize;
+        keep
     }
 }
 
@@ -639,6 +897,149 @@ unsafe fn power_heuristic(f: __m256, g: __m256) -> __m256 {
 mod tests {
     use super::*;
     use crate::sampling::{Rng, TriangleSetup};
+
+    /// The bits of sample `k` of `p` as `finish` reads them.
+    fn queued(p: &Pending, k: usize) -> Vec<u32> {
+        let (c, l) = (&p.chunks[k / W], k % W);
+        let mut v = vec![c.slot[l], c.emitter[l]];
+        for x in [&c.p, &c.p_err, &c.ng, &c.albedo, &c.n] {
+            v.extend(x.iter().map(|a| a[l].to_bits()));
+        }
+        v.extend([c.u[0][l], c.u[1][l], c.p_tri[l], c.mis[l]].map(f32::to_bits));
+        v
+    }
+
+    /// `Pending::queue_lanes` keeps the samples `Pending::queue` keeps and
+    /// stores the same bits in the same order, across chunk boundaries:
+    /// for a light of eleven triangles of unequal areas (one degenerate,
+    /// so of zero probability), points in front of it and behind it, of
+    /// surfaces facing it and away, numbers on the CDF's steps, and masks
+    /// of any lanes.
+    #[test]
+    fn samples_queued_in_lanes_equal_those_queued_one_by_one() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        use crate::testutil::SceneBuilder;
+        use formats::{EmitterTri, NO_LIGHT};
+        let mut b = SceneBuilder::new();
+        let light = b.lights.len() as u32;
+        let mut areas = vec![];
+        for i in 0..11 {
+            let a0 = i as f32 * 0.5;
+            let r = if i == 4 { 0.0 } else { 1.0 + (i % 3) as f32 };
+            let v = [
+                Vec3::new(0.0, 0.0, 2.0),
+                Vec3::new(r * a0.cos(), r * a0.sin(), 2.0),
+                Vec3::new(r * (a0 + 0.5).cos(), r * (a0 + 0.5).sin(), 2.0),
+            ];
+            // Front faces down (-z): the vertices clockwise from above.
+            let t = b.triangle([v[0], v[2], v[1]], 0, light);
+            let area = 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).length();
+            areas.push((t, area));
+        }
+        let total: f32 = areas.iter().map(|a| a.1).sum();
+        let mut cdf = 0.0;
+        for (i, &(t, area)) in areas.iter().enumerate() {
+            cdf += area / total;
+            let cdf = if i + 1 == areas.len() { 1.0 } else { cdf };
+            b.emitters.push(EmitterTri { triangle: t, cdf });
+        }
+        b.light(Light::Area {
+            power: [1.0; 3],
+            attenuation: [0.0, 0.0, 1.0],
+            radiance: [1.0; 3],
+            area: total,
+            first: 0,
+            count: 11,
+        });
+        b.triangle([Vec3::X, Vec3::Y, Vec3::Z], 0, NO_LIGHT);
+        let bytes = b.finish();
+        let buf = formats::AlignedBuf::new(&bytes);
+        let blob = formats::Blob::parse(buf.as_bytes()).unwrap();
+        let lights = Lights::new(&blob);
+        let steps: Vec<f32> = blob.emitter_tris.iter().map(|e| e.cdf).collect();
+        let mut rng = Rng::new(8, 13);
+        let (mut kept, mut offered) = (0, 0);
+        for round in 0..400 {
+            let (mut one, mut eight) = (Pending::default(), Pending::default());
+            let (mut slot1, mut slot8) = (round as u32 * 3, round as u32 * 3);
+            for group in 0..(1 + round % 6) {
+                let mut r = || rng.uniform();
+                let on = match (round + group) % 5 {
+                    0 => 0xff,
+                    1 => 0,
+                    _ => (r() * 256.0) as u32,
+                };
+                let mut lanes = [[[0.0f32; W]; 3]; 6];
+                let mut u = [[0.0f32; W]; 3];
+                let mut want = 0;
+                for l in 0..W {
+                    let mut v3 = |s: f32, o: f32| [r() * s - o, r() * s - o, r() * s - o];
+                    let p = v3(6.0, 3.0);
+                    let z = [2.5, -1.0, 1.999_99, 1.0][(l + group) % 4];
+                    let p = [p[0], p[1], z];
+                    let ng = Vec3::from(v3(2.0, 1.0)).normalize_or(Vec3::Z).to_array();
+                    let at = At {
+                        p: p.into(),
+                        p_err: Vec3::from(v3(1e-6, 0.0)),
+                        ng: ng.into(),
+                        albedo: Vec3::from(v3(1.0, 0.0)),
+                        n: ng.into(),
+                        mis: l % 3 == 0,
+                    };
+                    let u0 = match l % 4 {
+                        0 => steps[(r() * steps.len() as f32) as usize % steps.len()],
+                        1 => 0.999_999_9,
+                        _ => r(),
+                    };
+                    let ul = [u0, r(), r()];
+                    for (k, x) in [at.p, at.p_err, at.ng, at.albedo, at.n].iter().enumerate() {
+                        for a in 0..3 {
+                            lanes[k][a][l] = x[a];
+                        }
+                    }
+                    lanes[5][0][l] = if at.mis { ONES } else { 0.0 };
+                    for a in 0..3 {
+                        u[a][l] = ul[a];
+                    }
+                    if on >> l & 1 != 0 && one.queue(&lights, 0, &at, ul, slot1) {
+                        want |= 1 << l;
+                        slot1 += 1;
+                    }
+                }
+                // Safety: AVX2 is checked above.
+                let got = unsafe {
+                    let at = AtLanes {
+                        p: V3::load(&lanes[0]),
+                        p_err: V3::load(&lanes[1]),
+                        ng: V3::load(&lanes[2]),
+                        albedo: V3::load(&lanes[3]),
+                        n: V3::load(&lanes[4]),
+                        mis: load8(&lanes[5][0]),
+                    };
+                    let u = [load8(&u[0]), load8(&u[1]), load8(&u[2])];
+                    eight.queue_lanes(&lights, 0, &at, u, on, slot8)
+                };
+                assert_eq!(got, want, "round {round} group {group}");
+                slot8 += got.count_ones();
+                kept += got.count_ones();
+                offered += on.count_ones();
+            }
+            assert_eq!(eight.len, one.len);
+            for k in 0..one.len {
+                assert_eq!(
+                    queued(&eight, k),
+                    queued(&one, k),
+                    "round {round} sample {k}"
+                );
+            }
+        }
+        assert!(
+            kept > offered / 4 && kept < offered * 3 / 4,
+            "{kept} of {offered} kept"
+        );
+    }
 
     /// The lanes' choice between solid angle and area is the scalar
     /// `SphericalTriangle::for_sampling_from`'s on every lane, for points

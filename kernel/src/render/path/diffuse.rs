@@ -20,7 +20,7 @@
 use super::{Path, PathScratch, PathTracer, PREFETCH_FROM, RR_AFTER, SAFETY_CAP};
 use crate::geometry::bvh4::prefetch_record;
 use crate::geometry::{gamma, Hit, Intersector, OneAtATime, Ray};
-use crate::lights::lanes::At;
+use crate::lights::lanes::{At, AtLanes};
 use crate::lights::ShadowQueue;
 use crate::render::continuation::diffuse_rays;
 use crate::render::RenderStats;
@@ -69,6 +69,10 @@ struct Group {
     continues: [bool; W],
     rr: [f32; W],
     u_rr: [f32; W],
+    /// All ones where light samples are weighted against the
+    /// continuation (MIS), and the numbers of the one light's sample.
+    mis: [f32; W],
+    lu: [[f32; W]; 3],
     /// The hit triangle, the barycentrics, the ray's direction, the
     /// triangle's front normal, and the continuation's two numbers.
     v: [[[f32; W]; 3]; 3],
@@ -213,10 +217,16 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                 let last = p.depth == cfg.max_depth;
                 let continues =
                     (!last || cfg.trailing_emission) && cfg.continuation == LobeSet::All;
-                for _ in 0..lights {
-                    light_u.push([p.rng.uniform(), p.rng.uniform(), p.rng.uniform()]);
-                }
                 let j = g.len;
+                if lights == 1 {
+                    for u in &mut g.lu {
+                        u[j] = p.rng.uniform();
+                    }
+                } else {
+                    for _ in 0..lights {
+                        light_u.push([p.rng.uniform(), p.rng.uniform(), p.rng.uniform()]);
+                    }
+                }
                 // Russian roulette's number too, drawn here: nothing is
                 // drawn between it and the direction's (and a path that
                 // stops before roulette draws nothing more).
@@ -244,6 +254,11 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                     g.beta[a][j] = p.beta[a];
                 }
                 g.rr[j] = if rr { ONES } else { 0.0 };
+                g.mis[j] = if V::AREA_LIGHT && continues {
+                    ONES
+                } else {
+                    0.0
+                };
                 g.path[j] = i;
                 g.continues[j] = continues;
                 g.len += 1;
@@ -282,6 +297,25 @@ impl<V: Variant> PathTracer<'_, '_, V> {
             };
             let finite = _mm256_movemask_ps(finite) as u32;
             let dies = _mm256_movemask_ps(dies) as u32;
+            // One light: its samples' triangles in lanes too.
+            let kept = if lights == 1 {
+                let at = AtLanes {
+                    p: pt,
+                    p_err,
+                    ng,
+                    albedo: V3::load(&g.albedo),
+                    n: ng,
+                    mis: load8(&g.mis),
+                };
+                let u = [load8(&g.lu[0]), load8(&g.lu[1]), load8(&g.lu[2])];
+                let on = (1u32 << g.len) - 1;
+                let slot = shadows.len() as u32;
+                let kept = shadows.pending.queue_lanes(&s.lights, 0, &at, u, on, slot);
+                shadows.reserve_n(kept.count_ones() as usize);
+                Some((slot, kept))
+            } else {
+                None
+            };
             let (pt, p_err, ng, o, wi) =
                 (pt.lanes(), p_err.lanes(), ng.lanes(), o.lanes(), wi.lanes());
             let beta = beta.lanes();
@@ -302,14 +336,23 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                     n: at3(&ng),
                     mis: V::AREA_LIGHT && continues,
                 };
-                let first = shadows.len() as u32;
-                for (li, &u) in light_u[j * lights..(j + 1) * lights].iter().enumerate() {
-                    let slot = shadows.len() as u32;
-                    if shadows.pending.queue(&s.lights, li, &at, u, slot) {
-                        shadows.reserve();
+                let (first, end) = match kept {
+                    Some((slot, kept)) => {
+                        let first = slot + (kept & ((1 << j) - 1)).count_ones();
+                        (first, first + (kept >> j & 1))
                     }
-                }
-                p.direct = Some((p.beta, first, shadows.len() as u32));
+                    None => {
+                        let first = shadows.len() as u32;
+                        for (li, &u) in light_u[j * lights..(j + 1) * lights].iter().enumerate() {
+                            let slot = shadows.len() as u32;
+                            if shadows.pending.queue(&s.lights, li, &at, u, slot) {
+                                shadows.reserve();
+                            }
+                        }
+                        (first, shadows.len() as u32)
+                    }
+                };
+                p.direct = Some((p.beta, first, end));
                 // advance's steps, in its order.
                 if !continues || ok >> j & 1 == 0 {
                     continue;
