@@ -587,21 +587,19 @@ impl ShadowQueue {
         self.live.push(false);
     }
 
-    /// [`ShadowQueue::reserve`] `n` times.
+    /// [`ShadowQueue::reserve`] `n` times, `n` at most 8.
+    #[inline(always)]
     pub fn reserve_n(&mut self, n: usize) {
-        let len = self.len() + n;
-        self.rays.resize(
-            len,
-            (
-                Ray {
-                    o: Vec3::ZERO,
-                    d: Vec3::Z,
-                },
-                0.0,
-            ),
-        );
-        self.contrib.resize(len, Vec3::ZERO);
-        self.live.resize(len, false);
+        const PLACEHOLDERS: [(Ray, f32); 8] = [(
+            Ray {
+                o: Vec3::ZERO,
+                d: Vec3::Z,
+            },
+            0.0,
+        ); 8];
+        self.rays.extend_from_slice(&PLACEHOLDERS[..n]);
+        self.contrib.extend_from_slice(&[Vec3::ZERO; 8][..n]);
+        self.live.extend_from_slice(&[false; 8][..n]);
     }
 
     pub fn len(&self) -> usize {

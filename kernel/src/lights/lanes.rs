@@ -151,6 +151,15 @@ impl EmitterColumns {
             c.usable.push(if usable { ONES } else { 0.0 });
         }
         c.cdf = blob.emitter_tris.iter().map(|e| e.cdf).collect();
+        // Padding: `pick` loads eight entries from any light's first.
+        let cols = (c.v.iter_mut().flatten().chain(&mut c.n)).chain([
+            &mut c.reach,
+            &mut c.usable,
+            &mut c.cdf,
+        ]);
+        for col in cols {
+            col.resize(n + W, 0.0);
+        }
         c
     }
 
@@ -254,11 +263,19 @@ pub(crate) struct AtLanes {
     pub(crate) mis: __m256,
 }
 
-/// `col[e]` for each lane's index `e` (in bounds: `queue_lanes` checks
-/// the light's range).
+/// `col[first + k]` for each lane's `k` (in bounds: `queue_lanes` checks
+/// the light's range; the columns have `W` entries of padding): by a
+/// permutation of `col[first .. first + W]` where the light is `small`
+/// (eight triangles at most), else by a gather.
 #[inline(always)]
-unsafe fn gather(col: &[f32], e: __m256i) -> __m256 {
-    _mm256_i32gather_ps::<4>(col.as_ptr(), e)
+unsafe fn pick(col: &[f32], first: usize, small: bool, k: __m256i) -> __m256 {
+    debug_assert!(first + W <= col.len());
+    let base = col.as_ptr().add(first);
+    if small {
+        _mm256_permutevar8x32_ps(_mm256_loadu_ps(base), k)
+    } else {
+        _mm256_i32gather_ps::<4>(base, k)
+    }
 }
 
 /// The stores of [`Pending::queue_lanes`]: a quantity's eight lanes
@@ -402,12 +419,17 @@ impl Pending {
         };
         let cols = &lights.columns;
         let end = (first as usize).checked_add(count as usize);
-        if count == 0 || end.is_none_or(|end| end > cols.cdf.len()) || end > Some(i32::MAX as usize)
+        if count == 0
+            || end.is_none_or(|end| end > lights.emitters.len())
+            || end > Some(i32::MAX as usize)
         {
             return 0;
         }
-        // sample_cdf: the first entry above u, and its probability.
-        let cdf = cols.cdf.as_ptr().add(first as usize);
+        // sample_cdf: the first entry above u, and its probability. A
+        // light of eight triangles at most has each column in one register
+        // (`pick` permutes it); larger ones are gathered.
+        let (first, small) = (first as usize, count as usize <= W);
+        let cdf = &cols.cdf;
         let one = _mm256_set1_epi32(1);
         let (mut lo, mut hi) = (_mm256_setzero_si256(), _mm256_set1_epi32(count as i32 - 1));
         loop {
@@ -415,13 +437,9 @@ impl Pending {
             if _mm256_movemask_epi8(active) == 0 {
                 break;
             }
+            // In range on every lane (lo <= mid <= hi).
             let mid = _mm256_add_epi32(lo, _mm256_srli_epi32::<1>(_mm256_sub_epi32(hi, lo)));
-            let c = _mm256_mask_i32gather_ps::<4>(
-                _mm256_setzero_ps(),
-                cdf,
-                mid,
-                _mm256_castsi256_ps(active),
-            );
+            let c = pick(cdf, first, small, mid);
             let left = _mm256_castps_si256(lt(u[0], c));
             hi = _mm256_blendv_epi8(hi, mid, _mm256_and_si256(active, left));
             lo = _mm256_blendv_epi8(
@@ -430,12 +448,11 @@ impl Pending {
                 _mm256_andnot_si256(left, active),
             );
         }
-        let at_lo = _mm256_i32gather_ps::<4>(cdf, lo);
+        let at_lo = pick(cdf, first, small, lo);
         let after_first = _mm256_cmpgt_epi32(lo, _mm256_setzero_si256());
-        let prev = _mm256_mask_i32gather_ps::<4>(
-            _mm256_setzero_ps(),
-            cdf,
-            _mm256_sub_epi32(lo, one),
+        let before = _mm256_max_epi32(_mm256_sub_epi32(lo, one), _mm256_setzero_si256());
+        let prev = _mm256_and_ps(
+            pick(cdf, first, small, before),
             _mm256_castsi256_ps(after_first),
         );
         let p_tri = _mm256_sub_ps(at_lo, prev);
@@ -444,29 +461,29 @@ impl Pending {
         // sampled, and EmitterGeom::unlit (operation for operation).
         let zero = _mm256_setzero_ps();
         let v0 = V3 {
-            x: gather(&cols.v[0][0], e),
-            y: gather(&cols.v[0][1], e),
-            z: gather(&cols.v[0][2], e),
+            x: pick(&cols.v[0][0], first, small, lo),
+            y: pick(&cols.v[0][1], first, small, lo),
+            z: pick(&cols.v[0][2], first, small, lo),
         };
         let v1 = V3 {
-            x: gather(&cols.v[1][0], e),
-            y: gather(&cols.v[1][1], e),
-            z: gather(&cols.v[1][2], e),
+            x: pick(&cols.v[1][0], first, small, lo),
+            y: pick(&cols.v[1][1], first, small, lo),
+            z: pick(&cols.v[1][2], first, small, lo),
         };
         let v2 = V3 {
-            x: gather(&cols.v[2][0], e),
-            y: gather(&cols.v[2][1], e),
-            z: gather(&cols.v[2][2], e),
+            x: pick(&cols.v[2][0], first, small, lo),
+            y: pick(&cols.v[2][1], first, small, lo),
+            z: pick(&cols.v[2][2], first, small, lo),
         };
         let n = V3 {
-            x: gather(&cols.n[0], e),
-            y: gather(&cols.n[1], e),
-            z: gather(&cols.n[2], e),
+            x: pick(&cols.n[0], first, small, lo),
+            y: pick(&cols.n[1], first, small, lo),
+            z: pick(&cols.n[2], first, small, lo),
         };
         let pa = at.p.abs();
         let scale = _mm256_add_ps(
             _mm256_max_ps(_mm256_max_ps(pa.x, pa.y), pa.z),
-            gather(&cols.reach, e),
+            pick(&cols.reach, first, small, lo),
         );
         let tol = _mm256_mul_ps(_mm256_set1_ps(1e-5), scale);
         let neg_tol = _mm256_xor_ps(tol, _mm256_set1_ps(-0.0));
@@ -479,7 +496,7 @@ impl Pending {
             gt(tol, zero),
         );
         let keep = and(
-            and(not(le(p_tri, zero)), gather(&cols.usable, e)),
+            and(not(le(p_tri, zero)), pick(&cols.usable, first, small, lo)),
             not(unlit),
         );
         let keep = _mm256_movemask_ps(keep) as u32 & on;
@@ -911,21 +928,28 @@ mod tests {
 
     /// `Pending::queue_lanes` keeps the samples `Pending::queue` keeps and
     /// stores the same bits in the same order, across chunk boundaries:
-    /// for a light of eleven triangles of unequal areas (one degenerate,
-    /// so of zero probability), points in front of it and behind it, of
-    /// surfaces facing it and away, numbers on the CDF's steps, and masks
-    /// of any lanes.
+    /// for lights of eleven, five and one triangles (gathered, and
+    /// permuted in one register) of unequal areas (one degenerate, so of
+    /// zero probability), points in front of them and behind, of surfaces
+    /// facing them and away, numbers on the CDF's steps, and masks of any
+    /// lanes.
     #[test]
     fn samples_queued_in_lanes_equal_those_queued_one_by_one() {
         if !std::arch::is_x86_feature_detected!("avx2") {
             return;
         }
+        for tris in [11, 5, 1] {
+            queue_lanes_against_queue(tris);
+        }
+    }
+
+    fn queue_lanes_against_queue(tris: usize) {
         use crate::testutil::SceneBuilder;
         use formats::{EmitterTri, NO_LIGHT};
         let mut b = SceneBuilder::new();
         let light = b.lights.len() as u32;
         let mut areas = vec![];
-        for i in 0..11 {
+        for i in 0..tris {
             let a0 = i as f32 * 0.5;
             let r = if i == 4 { 0.0 } else { 1.0 + (i % 3) as f32 };
             let v = [
@@ -951,7 +975,7 @@ mod tests {
             radiance: [1.0; 3],
             area: total,
             first: 0,
-            count: 11,
+            count: tris as u32,
         });
         b.triangle([Vec3::X, Vec3::Y, Vec3::Z], 0, NO_LIGHT);
         let bytes = b.finish();
@@ -1021,23 +1045,21 @@ mod tests {
                     let u = [load8(&u[0]), load8(&u[1]), load8(&u[2])];
                     eight.queue_lanes(&lights, 0, &at, u, on, slot8)
                 };
-                assert_eq!(got, want, "round {round} group {group}");
+                assert_eq!(got, want, "{tris} triangles, round {round} group {group}");
                 slot8 += got.count_ones();
                 kept += got.count_ones();
                 offered += on.count_ones();
             }
             assert_eq!(eight.len, one.len);
             for k in 0..one.len {
-                assert_eq!(
-                    queued(&eight, k),
-                    queued(&one, k),
-                    "round {round} sample {k}"
-                );
+                let (a, b) = (queued(&eight, k), queued(&one, k));
+                assert_eq!(a, b, "{tris} triangles, round {round} sample {k}");
             }
         }
+        let share = kept as f32 / offered as f32;
         assert!(
-            kept > offered / 4 && kept < offered * 3 / 4,
-            "{kept} of {offered} kept"
+            (0.2..0.8).contains(&share),
+            "{tris} triangles: {kept} of {offered} kept"
         );
     }
 
