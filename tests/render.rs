@@ -668,6 +668,20 @@ fn diffuse_shading_in_lanes_equals_the_scalar_code() {
             out.expect(&diags).blob,
         ));
     }
+    // One light of many triangles (more than the lanes keep in a
+    // register): a 14-gon.
+    let gon: String = (0..14)
+        .map(|k| {
+            let a = k as f32 * std::f32::consts::TAU / 14.0;
+            format!(r#"<vertex v="{} 2 {}"/>"#, 0.6 * a.cos(), -0.6 * a.sin())
+        })
+        .collect();
+    let head = area_only.split("<light").next().unwrap();
+    let one_light = format!(
+        r#"{head}<light type="area" power="60"><triangleMesh><polygon>{gon}</polygon></triangleMesh></light></scene>"#
+    );
+    let (diags, out) = compile_text(&one_light, &[]);
+    blobs.push(("one light of 12 triangles".into(), out.expect(&diags).blob));
     for (name, bytes) in &blobs {
         let buf = formats::AlignedBuf::new(bytes);
         let blob = formats::Blob::parse(buf.as_bytes()).unwrap();
@@ -705,5 +719,5 @@ fn diffuse_shading_in_lanes_equals_the_scalar_code() {
             );
         }
     }
-    assert!(diffuse >= 11, "only {diffuse} diffuse scenes");
+    assert!(diffuse >= 12, "only {diffuse} diffuse scenes");
 }

@@ -104,6 +104,8 @@ pub struct EmitterColumns {
     cdf: Vec<f32>,
     reach: Vec<f32>,
     usable: Vec<f32>,
+    /// Eight emitters at most: `gather` permutes registers instead.
+    small: bool,
 }
 
 impl EmitterColumns {
@@ -151,20 +153,26 @@ impl EmitterColumns {
             c.usable.push(if usable { ONES } else { 0.0 });
         }
         c.cdf = blob.emitter_tris.iter().map(|e| e.cdf).collect();
-        // Padding: `pick` loads eight entries from any light's first.
-        let cols = (c.v.iter_mut().flatten().chain(&mut c.n)).chain([
-            &mut c.reach,
-            &mut c.usable,
-            &mut c.cdf,
-        ]);
+        // Padding: `pick` loads eight entries from any light's first, and
+        // `permute` eight from the first.
+        let cols = (c.v.iter_mut().flatten().chain(&mut c.n))
+            .chain(c.radiance.iter_mut().chain(&mut c.att))
+            .chain([&mut c.reach, &mut c.usable, &mut c.cdf, &mut c.light_area]);
         for col in cols {
             col.resize(n + W, 0.0);
         }
+        let cols64 =
+            (c.centroid.iter_mut().chain(&mut c.cross)).chain([&mut c.area, &mut c.max_edge2]);
+        for col in cols64 {
+            col.resize(n + W, 0.0);
+        }
+        c.small = n <= W;
         c
     }
 
     /// Fills the emitter fields of `ch`'s first `lanes` lanes from their
-    /// `emitter` indices (the other lanes get zeros).
+    /// `emitter` indices (the other lanes get zeros, or emitter 0's
+    /// fields).
     ///
     /// # Safety
     /// The CPU must support AVX2; the first `lanes` indices of `ch` must
@@ -174,6 +182,9 @@ impl EmitterColumns {
         let on: [i32; W] = std::array::from_fn(|i| if i < lanes { -1 } else { 0 });
         let on = _mm256_loadu_si256(on.as_ptr().cast());
         let idx = _mm256_and_si256(_mm256_loadu_si256(ch.emitter.as_ptr().cast()), on);
+        if self.small {
+            return self.permute(ch, idx);
+        }
         let g32 = |col: &[f32], out: &mut [f32; W]| {
             let v = _mm256_mask_i32gather_ps::<4>(
                 _mm256_setzero_ps(),
@@ -222,6 +233,70 @@ impl EmitterColumns {
         g64(&self.area, &mut ch.area);
         g64(&self.max_edge2, &mut ch.max_edge2);
     }
+
+    /// [`EmitterColumns::gather`] where there are eight emitters at most:
+    /// each `f32` column is one register, permuted by the indices `idx`;
+    /// each `f64` column two, permuted by index pairs and blended.
+    #[target_feature(enable = "avx2")]
+    unsafe fn permute(&self, ch: &mut Chunk, idx: __m256i) {
+        for a in 0..3 {
+            for j in 0..3 {
+                permute32(&self.v[j][a], idx, &mut ch.v[j][a]);
+            }
+            permute32(&self.n[a], idx, &mut ch.n_light[a]);
+            permute32(&self.radiance[a], idx, &mut ch.radiance[a]);
+            permute32(&self.att[a], idx, &mut ch.att[a]);
+        }
+        permute32(&self.light_area, idx, &mut ch.light_area);
+        // Lanes 4 h .. 4 h + 4: the two halves of each f64 at 2 (e & 3)
+        // and 2 (e & 3) + 1 of the register for e < 4 or e >= 4.
+        let halves = [
+            _mm256_castsi256_si128(idx),
+            _mm256_extracti128_si256::<1>(idx),
+        ];
+        let pairs = [pair_index(halves[0]), pair_index(halves[1])];
+        for a in 0..3 {
+            permute64(&self.centroid[a], &pairs, &mut ch.centroid[a]);
+            permute64(&self.cross[a], &pairs, &mut ch.cross[a]);
+        }
+        permute64(&self.area, &pairs, &mut ch.area);
+        permute64(&self.max_edge2, &pairs, &mut ch.max_edge2);
+    }
+}
+
+/// `col[e]` per lane from two registers (`col` has eight entries at
+/// least), by the [`pair_index`] of each half of the lanes.
+#[inline(always)]
+unsafe fn permute64(col: &[f64], pairs: &[(__m256i, __m256d); 2], out: &mut [f64; W]) {
+    debug_assert!(col.len() >= W);
+    let lo = _mm256_castpd_ps(_mm256_loadu_pd(col.as_ptr()));
+    let hi = _mm256_castpd_ps(_mm256_loadu_pd(col.as_ptr().add(4)));
+    for (h, &(pair, upper)) in pairs.iter().enumerate() {
+        let a = _mm256_castps_pd(_mm256_permutevar8x32_ps(lo, pair));
+        let b = _mm256_castps_pd(_mm256_permutevar8x32_ps(hi, pair));
+        _mm256_storeu_pd(out.as_mut_ptr().add(4 * h), _mm256_blendv_pd(a, b, upper));
+    }
+}
+
+/// For four emitter indices `e` below 8, the `f32` lanes `2 (e & 3)` and
+/// `2 (e & 3) + 1` (an `f64` of a four-entry register) and the lanes
+/// whose `e` is in the upper register.
+#[inline(always)]
+unsafe fn pair_index(e: __m128i) -> (__m256i, __m256d) {
+    let e = _mm256_cvtepi32_epi64(e);
+    let low = _mm256_slli_epi64::<1>(_mm256_and_si256(e, _mm256_set1_epi64x(3)));
+    let high = _mm256_slli_epi64::<32>(_mm256_add_epi64(low, _mm256_set1_epi64x(1)));
+    let upper = _mm256_cmpgt_epi64(e, _mm256_set1_epi64x(3));
+    (_mm256_or_si256(low, high), _mm256_castsi256_pd(upper))
+}
+
+/// `col[idx]` per lane, from one register (`col` has eight entries at
+/// least).
+#[inline(always)]
+unsafe fn permute32(col: &[f32], idx: __m256i, out: &mut [f32; W]) {
+    debug_assert!(col.len() >= W);
+    let v = _mm256_permutevar8x32_ps(_mm256_loadu_ps(col.as_ptr()), idx);
+    _mm256_storeu_ps(out.as_mut_ptr(), v);
 }
 
 /// The points [`choose`] picks on a chunk's triangles: barycentrics, the
