@@ -44,10 +44,11 @@
 //! count, or `--one-at-a-time` (which traces each ray alone).
 
 use super::{PixelRenderer, RenderStats};
+use crate::camera::CameraSample;
 use crate::geometry::bvh4::prefetch_record;
 use crate::geometry::{spawn_ray, Accel, Hit, Intersector, OneAtATime, Ray};
 use crate::lights::{direct_samples_v, emitted, emitted_along, DirectStats, ShadowQueue};
-use crate::sampling::{mix64, power_heuristic, r2, Rng};
+use crate::sampling::{mix64, power_heuristic, Rng};
 use crate::scene::Scene;
 use crate::shading::{Bsdf, LobeSet, SurfacePoint};
 use crate::variant::Variant;
@@ -650,16 +651,23 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
             })
             .peekable();
         let mut sums: Vec<Vec3> = vec![Vec3::ZERO; w * ys.len()];
+        let mut batch = Vec::with_capacity(WAVEFRONT);
+        let mut samples = Vec::with_capacity(WAVEFRONT);
+        let mut rays = Vec::with_capacity(WAVEFRONT);
         while jobs.peek().is_some() {
             scratch.paths.clear();
             let mut owners = Vec::with_capacity(WAVEFRONT);
-            for (x, y, i, stream, offset, k) in jobs.by_ref().take(WAVEFRONT) {
-                let ray = if self.config.jitter {
-                    let j = r2(k, offset);
-                    s.camera.ray(x as f64 + j[0] as f64, y as f64 + j[1] as f64)
-                } else {
-                    s.camera.pixel_centre_ray(x, y)
-                };
+            batch.clear();
+            batch.extend(jobs.by_ref().take(WAVEFRONT));
+            samples.clear();
+            samples.extend((batch.iter()).map(|&(x, y, _, _, offset, k)| CameraSample {
+                x,
+                y,
+                offset,
+                k,
+            }));
+            s.camera.rays(&samples, self.config.jitter, &mut rays);
+            for (&(_, _, i, stream, _, k), &ray) in batch.iter().zip(&rays) {
                 stats.camera_rays += 1;
                 scratch.paths.push(Path {
                     ray,
