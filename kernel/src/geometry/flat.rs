@@ -368,9 +368,51 @@ mod x86 {
         (e, all_sure)
     }
 
+    /// The conservative bound on `t` of pbrt-v4 §6.8.7 (for a triangle
+    /// that straddles the ray's origin), as the scalar test computes it,
+    /// but for the factor `|1 / det|`.
+    #[inline(always)]
+    unsafe fn straddle_bound(
+        x: &[__m512; 3],
+        y: &[__m512; 3],
+        z: &[__m512; 3],
+        zs: &[__m512; 3],
+        e: &[__m512; 3],
+    ) -> __m512 {
+        let max_z_world = max3(*z);
+        let max_zt = max3(*zs);
+        let delta_z = _mm512_mul_ps(c(gamma(3)), max_zt);
+        let max_xt = max3(*x);
+        let max_yt = max3(*y);
+        let delta_x = _mm512_mul_ps(c(gamma(5)), _mm512_add_ps(max_xt, max_z_world));
+        let delta_y = _mm512_mul_ps(c(gamma(5)), _mm512_add_ps(max_yt, max_z_world));
+        let delta_e = _mm512_mul_ps(
+            c(2.0),
+            _mm512_add_ps(
+                _mm512_add_ps(
+                    _mm512_mul_ps(_mm512_mul_ps(c(gamma(2)), max_xt), max_yt),
+                    _mm512_mul_ps(delta_y, max_xt),
+                ),
+                _mm512_mul_ps(delta_x, max_yt),
+            ),
+        );
+        let max_e = max3(*e);
+        _mm512_mul_ps(
+            c(3.0),
+            _mm512_add_ps(
+                _mm512_add_ps(
+                    _mm512_mul_ps(_mm512_mul_ps(c(gamma(3)), max_e), max_zt),
+                    _mm512_mul_ps(delta_e, max_zt),
+                ),
+                _mm512_mul_ps(delta_z, max_e),
+            ),
+        )
+    }
+
     /// The watertight test of a block's live lanes at `limit`: the mask of
     /// the lanes hit, their `t` and `b` written to `*out` (which may be
-    /// uninitialised) when there is one.
+    /// uninitialised) when there is one. `EARLY` (any hit): the mask of
+    /// one lane hit at most, and nothing written.
     ///
     /// # Safety
     /// The CPU must have AVX-512 F; `out` must be valid for writes.
@@ -437,69 +479,77 @@ mod x86 {
         let neg_det = lt(det, zero) & (le(zero, ts) | lt(ts, loose));
         let pos_det = lt(zero, det) & (le(ts, zero) | lt(loose, ts));
         let early = mixed_or_flat | neg_det | pos_det;
-        if EARLY && !(early as u32) & b.live == 0 {
-            // No lane is left for `t`: the division and the rest are
-            // skipped (most blocks of a shadow ray end here).
+        if !EARLY {
+            // Closest hits: every lane at once, whether or not any is left
+            // (a branch on that cost more than the division it skips).
+            let inv_det = _mm512_div_ps(_mm512_set1_ps(1.0), det);
+            let t = _mm512_mul_ps(ts, inv_det);
+            // `!t.is_finite() || t > t_max`: |t| < inf fails for NaN too.
+            let abs = _mm512_abs_ps(t);
+            let finite = lt(abs, _mm512_set1_ps(f32::INFINITY));
+            let reject = early | !finite | lt(lim, t);
+            let ahead = lt(zero, zs[0]) & lt(zero, zs[1]) & lt(zero, zs[2]);
+            _mm512_store_ps(addr_of_mut!((*out).t).cast::<f32>(), t);
+            _mm512_store_ps(addr_of_mut!((*out).ts).cast::<f32>(), ts);
+            _mm512_store_ps(addr_of_mut!((*out).det).cast::<f32>(), det);
+            for (i, e) in e.iter().enumerate() {
+                _mm512_store_ps(
+                    addr_of_mut!((*out).b[i]).cast::<f32>(),
+                    _mm512_mul_ps(*e, inv_det),
+                );
+            }
+            let pass = !(reject as u32) & b.live;
+            let ahead = ahead as u32;
+            // The conservative `t > 0` bound of a triangle that straddles
+            // the origin (pbrt-v4 §6.8.7, as the scalar test computes it),
+            // for the lanes that need it.
+            let clear = if pass & !ahead == 0 {
+                0
+            } else {
+                let partial = straddle_bound(&x, &y, &z, &zs, &e);
+                let delta_t = _mm512_mul_ps(partial, _mm512_abs_ps(inv_det));
+                lt(delta_t, t) as u32
+            };
+            return pass & (ahead | clear);
+        }
+        let candidates = !(early as u32) & b.live;
+        if candidates == 0 {
+            // No lane is left for `t`: the rest is skipped (most blocks of
+            // a shadow ray end here).
             return 0;
         }
-        let inv_det = _mm512_div_ps(_mm512_set1_ps(1.0), det);
-        let t = _mm512_mul_ps(ts, inv_det);
-        // `!t.is_finite() || t > t_max`: |t| < inf fails for NaN too.
-        let abs = _mm512_abs_ps(t);
-        let finite = lt(abs, _mm512_set1_ps(f32::INFINITY));
-        let reject = early | !finite | lt(lim, t);
-        let ahead = lt(zero, zs[0]) & lt(zero, zs[1]) & lt(zero, zs[2]);
-        _mm512_store_ps(addr_of_mut!((*out).t).cast::<f32>(), t);
-        _mm512_store_ps(addr_of_mut!((*out).ts).cast::<f32>(), ts);
-        _mm512_store_ps(addr_of_mut!((*out).det).cast::<f32>(), det);
-        for (i, e) in e.iter().enumerate() {
-            _mm512_store_ps(
-                addr_of_mut!((*out).b[i]).cast::<f32>(),
-                _mm512_mul_ps(*e, inv_det),
-            );
+        // Any hit: the few lanes left finish one at a time, up to the
+        // first hit: the division and the range tests after it in the
+        // scalar test's operations (one lane's division is the same
+        // correctly rounded quotient), instead of a 16-lane division.
+        let mut lane = MaybeUninit::<Lanes>::uninit();
+        let ln = lane.as_mut_ptr();
+        _mm512_store_ps(addr_of_mut!((*ln).ts).cast::<f32>(), ts);
+        _mm512_store_ps(addr_of_mut!((*ln).det).cast::<f32>(), det);
+        let ahead = (lt(zero, zs[0]) & lt(zero, zs[1]) & lt(zero, zs[2])) as u32;
+        // The conservative `t > 0` bound of a triangle that straddles the
+        // origin, for the lanes that need it: all of it but |1 / det|.
+        if candidates & !ahead != 0 {
+            let partial = straddle_bound(&x, &y, &z, &zs, &e);
+            _mm512_store_ps(addr_of_mut!((*ln).t).cast::<f32>(), partial);
         }
-        let pass = !(reject as u32) & b.live;
-        let ahead = ahead as u32;
-        // The conservative `t > 0` bound of a triangle that straddles
-        // the origin (pbrt-v4 §6.8.7, as the scalar test computes it),
-        // for the lanes that need it.
-        let clear = if pass & !ahead == 0 {
-            0
-        } else {
-            let max_z_world = max3(z);
-            let max_zt = max3(zs);
-            let delta_z = _mm512_mul_ps(c(gamma(3)), max_zt);
-            let max_xt = max3(x);
-            let max_yt = max3(y);
-            let delta_x = _mm512_mul_ps(c(gamma(5)), _mm512_add_ps(max_xt, max_z_world));
-            let delta_y = _mm512_mul_ps(c(gamma(5)), _mm512_add_ps(max_yt, max_z_world));
-            let delta_e = _mm512_mul_ps(
-                c(2.0),
-                _mm512_add_ps(
-                    _mm512_add_ps(
-                        _mm512_mul_ps(_mm512_mul_ps(c(gamma(2)), max_xt), max_yt),
-                        _mm512_mul_ps(delta_y, max_xt),
-                    ),
-                    _mm512_mul_ps(delta_x, max_yt),
-                ),
-            );
-            let max_e = max3(e);
-            let delta_t = _mm512_mul_ps(
-                _mm512_mul_ps(
-                    c(3.0),
-                    _mm512_add_ps(
-                        _mm512_add_ps(
-                            _mm512_mul_ps(_mm512_mul_ps(c(gamma(3)), max_e), max_zt),
-                            _mm512_mul_ps(delta_e, max_zt),
-                        ),
-                        _mm512_mul_ps(delta_z, max_e),
-                    ),
-                ),
-                _mm512_abs_ps(inv_det),
-            );
-            lt(delta_t, t) as u32
-        };
-        pass & (ahead | clear)
+        let mut m = candidates;
+        while m != 0 {
+            let l = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let inv_det = 1.0 / (*ln).det[l];
+            let t = (*ln).ts[l] * inv_det;
+            // `!t.is_finite() || t > t_max`: |t| < inf fails for NaN too.
+            if !t.is_finite() || limit < t {
+                continue;
+            }
+            // Safety: `t` holds the bound where `candidates & !ahead` is
+            // set (written above).
+            if ahead >> l & 1 != 0 || (*ln).t[l] * inv_det.abs() < t {
+                return 1 << l;
+            }
+        }
+        0
     }
 
     /// `FlatIntersector::closest` and `any`, one ray or a batch, compiled
