@@ -539,7 +539,7 @@ mod x86 {
             m &= m - 1;
             let inv_det = 1.0 / (*ln).det[l];
             let t = (*ln).ts[l] * inv_det;
-            // `!t.is_finite() || t > t_max`: |t| < inf fails for NaN too.
+            // The scalar test's `!t.is_finite() || t > t_max`.
             if !t.is_finite() || limit < t {
                 continue;
             }
