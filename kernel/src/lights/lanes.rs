@@ -33,7 +33,7 @@ use std::f32::consts::FRAC_1_PI;
 /// Area-light samples whose triangle is chosen, waiting for [`finish`]
 /// to pick the point on it and the rest: eight to a chunk, stored lane by
 /// lane so that `finish` loads each quantity of eight samples at once
-/// (and [`Pending::queue_lanes`] stores eight, across two chunks where
+/// (and `Pending::queue_lanes` stores eight, across two chunks where
 /// they straddle).
 #[derive(Clone, Debug, Default)]
 pub struct Pending {
