@@ -6,16 +6,20 @@
 //! shaded the same way: the surface point and its error bound from the
 //! barycentrics, the geometric normal turned to the arriving side (the
 //! lobe's normal too), one area-light sample per light, the
-//! cosine-weighted continuation. [`PathTracer::shade_round`] does this for
-//! a whole round: per path, in the order of the round, the scalar part
-//! (the emission met, which needs the full surface point only on emitters;
-//! the end of the path; its random numbers, drawn in the scalar code's
-//! order); then per eight paths, in lanes, the surface points and the
-//! continuation rays ([`diffuse_rays`]); then per path the light samples'
-//! triangles ([`crate::lights::lanes::Pending::queue`]), its direct light
-//! and its continuation, as `PathTracer::shade` queues them. Every lane
-//! does the scalar code's operations in the same order, so the paths are
-//! the same bit for bit as shaded one at a time.
+//! cosine-weighted continuation, Russian roulette.
+//! [`PathTracer::trace_diffuse`] runs the wavefront for such scenes, and
+//! its shading step `shade_round` does a whole round: per path, in the
+//! order of the round, the scalar part (the emission met, which needs the
+//! full surface point only on emitters; the end of the path; its random
+//! numbers, drawn in the scalar code's order); then per eight paths, in
+//! lanes, the surface points, the continuation rays ([`diffuse_rays`]),
+//! the throughput and roulette (`PathTracer::advance`'s steps), and with
+//! one light the light samples' triangles
+//! (`lights::lanes::Pending::queue_lanes`; with more,
+//! [`crate::lights::lanes::Pending::queue`] per path); then per path its
+//! direct light's entries and its next ray. Every lane does the scalar
+//! code's operations in the same order, so the paths are the same bit for
+//! bit as shaded one at a time (`tests/render.rs` compares the images).
 
 use super::{Path, PathScratch, PathTracer, PREFETCH_FROM, RR_AFTER, SAFETY_CAP};
 use crate::geometry::bvh4::prefetch_record;
@@ -170,6 +174,9 @@ impl<V: Variant> PathTracer<'_, '_, V> {
     /// lanes: the light samples into `shadows`, and the paths that go on
     /// into `next` with their new rays in `next_queries`. `light_u` is
     /// scratch.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
     #[target_feature(enable = "avx2")]
     #[allow(clippy::too_many_arguments)]
     unsafe fn shade_round(
