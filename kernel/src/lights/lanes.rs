@@ -55,28 +55,34 @@ struct Chunk {
     ng: [[f32; W]; 3],
     albedo: [[f32; W]; 3],
     n: [[f32; W]; 3],
-    /// The emitter triangle, its front normal and area, and its light
-    /// (these and the other fields of the chosen triangle below are
-    /// gathered from [`EmitterColumns`] by `emitter` when the chunk is
-    /// finished; the rest is written when a sample is queued).
+    /// The chosen triangle: its probability, its index in
+    /// `Lights::emitters`, and the two numbers that pick the point on it
+    /// ([`choose`]).
+    p_tri: [f32; W],
+    emitter: [u32; W],
+    u: [[f32; W]; 2],
+    /// All ones where the contribution is weighted against BSDF sampling.
+    mis: [f32; W],
+}
+
+/// A chunk's emitter triangles, one per lane, gathered from
+/// [`EmitterColumns`] by the chunk's `emitter` indices when it is
+/// finished (into one buffer reused chunk after chunk, which stays in the
+/// L1 cache): the triangle, its front normal and area, its light's
+/// radiance, attenuation and area, and what the choice between solid
+/// angle and area reads of it (`TriangleSetup` and the cross product of
+/// its edges).
+#[derive(Clone, Copy, Debug, Default)]
+struct Emitters {
     v: [[[f32; W]; 3]; 3],
     n_light: [[f32; W]; 3],
     area: [f64; W],
     radiance: [[f32; W]; 3],
     att: [[f32; W]; 3],
     light_area: [f32; W],
-    /// The chosen triangle: its probability, its index in
-    /// `Lights::emitters`, what the choice between solid angle and area
-    /// reads of it (`TriangleSetup` and the cross product of its edges),
-    /// and the two numbers that pick the point on it ([`choose`]).
-    p_tri: [f32; W],
-    emitter: [u32; W],
     centroid: [[f64; W]; 3],
     max_edge2: [f64; W],
     cross: [[f64; W]; 3],
-    u: [[f32; W]; 2],
-    /// All ones where the contribution is weighted against BSDF sampling.
-    mis: [f32; W],
 }
 
 /// The emitter triangles as the lanes read them, one column per
@@ -178,12 +184,12 @@ impl EmitterColumns {
     /// The CPU must support AVX2; the first `lanes` indices of `ch` must
     /// be in bounds (`queue` checks them).
     #[target_feature(enable = "avx2")]
-    unsafe fn gather(&self, ch: &mut Chunk, lanes: usize) {
+    unsafe fn gather(&self, ch: &Chunk, lanes: usize, em: &mut Emitters) {
         let on: [i32; W] = std::array::from_fn(|i| if i < lanes { -1 } else { 0 });
         let on = _mm256_loadu_si256(on.as_ptr().cast());
         let idx = _mm256_and_si256(_mm256_loadu_si256(ch.emitter.as_ptr().cast()), on);
         if self.small {
-            return self.permute(ch, idx);
+            return self.permute(idx, em);
         }
         let g32 = |col: &[f32], out: &mut [f32; W]| {
             let v = _mm256_mask_i32gather_ps::<4>(
@@ -221,33 +227,33 @@ impl EmitterColumns {
         };
         for a in 0..3 {
             for j in 0..3 {
-                g32(&self.v[j][a], &mut ch.v[j][a]);
+                g32(&self.v[j][a], &mut em.v[j][a]);
             }
-            g32(&self.n[a], &mut ch.n_light[a]);
-            g32(&self.radiance[a], &mut ch.radiance[a]);
-            g32(&self.att[a], &mut ch.att[a]);
-            g64(&self.centroid[a], &mut ch.centroid[a]);
-            g64(&self.cross[a], &mut ch.cross[a]);
+            g32(&self.n[a], &mut em.n_light[a]);
+            g32(&self.radiance[a], &mut em.radiance[a]);
+            g32(&self.att[a], &mut em.att[a]);
+            g64(&self.centroid[a], &mut em.centroid[a]);
+            g64(&self.cross[a], &mut em.cross[a]);
         }
-        g32(&self.light_area, &mut ch.light_area);
-        g64(&self.area, &mut ch.area);
-        g64(&self.max_edge2, &mut ch.max_edge2);
+        g32(&self.light_area, &mut em.light_area);
+        g64(&self.area, &mut em.area);
+        g64(&self.max_edge2, &mut em.max_edge2);
     }
 
     /// [`EmitterColumns::gather`] where there are eight emitters at most:
     /// each `f32` column is one register, permuted by the indices `idx`;
     /// each `f64` column two, permuted by index pairs and blended.
     #[target_feature(enable = "avx2")]
-    unsafe fn permute(&self, ch: &mut Chunk, idx: __m256i) {
+    unsafe fn permute(&self, idx: __m256i, em: &mut Emitters) {
         for a in 0..3 {
             for j in 0..3 {
-                permute32(&self.v[j][a], idx, &mut ch.v[j][a]);
+                permute32(&self.v[j][a], idx, &mut em.v[j][a]);
             }
-            permute32(&self.n[a], idx, &mut ch.n_light[a]);
-            permute32(&self.radiance[a], idx, &mut ch.radiance[a]);
-            permute32(&self.att[a], idx, &mut ch.att[a]);
+            permute32(&self.n[a], idx, &mut em.n_light[a]);
+            permute32(&self.radiance[a], idx, &mut em.radiance[a]);
+            permute32(&self.att[a], idx, &mut em.att[a]);
         }
-        permute32(&self.light_area, idx, &mut ch.light_area);
+        permute32(&self.light_area, idx, &mut em.light_area);
         // Lanes 4 h .. 4 h + 4: the two halves of each f64 at 2 (e & 3)
         // and 2 (e & 3) + 1 of the register for e < 4 or e >= 4.
         let halves = [
@@ -256,11 +262,11 @@ impl EmitterColumns {
         ];
         let pairs = [pair_index(halves[0]), pair_index(halves[1])];
         for a in 0..3 {
-            permute64(&self.centroid[a], &pairs, &mut ch.centroid[a]);
-            permute64(&self.cross[a], &pairs, &mut ch.cross[a]);
+            permute64(&self.centroid[a], &pairs, &mut em.centroid[a]);
+            permute64(&self.cross[a], &pairs, &mut em.cross[a]);
         }
-        permute64(&self.area, &pairs, &mut ch.area);
-        permute64(&self.max_edge2, &pairs, &mut ch.max_edge2);
+        permute64(&self.area, &pairs, &mut em.area);
+        permute64(&self.max_edge2, &pairs, &mut em.max_edge2);
     }
 }
 
@@ -646,16 +652,17 @@ pub unsafe fn finish(
     live: &mut [bool],
 ) -> u64 {
     let mut guarded = 0;
+    let mut em = Emitters::default();
     for (k, chunk) in pending
         .chunks
-        .iter_mut()
+        .iter()
         .enumerate()
         .take(pending.len.div_ceil(W))
     {
         let lanes = (pending.len - k * W).min(W);
-        lights.columns.gather(chunk, lanes);
-        let chosen = choose(chunk, lanes, lights);
-        guarded += finish_chunk(chunk, &chosen, lanes, rays, contrib, live);
+        lights.columns.gather(chunk, lanes, &mut em);
+        let chosen = choose(chunk, &em, lanes, lights);
+        guarded += finish_chunk(chunk, &em, &chosen, lanes, rays, contrib, live);
     }
     guarded
 }
@@ -669,10 +676,10 @@ pub unsafe fn finish(
 /// it sends to solid angle are built and sampled one at a time, the others
 /// sampled by area.
 #[target_feature(enable = "avx2")]
-unsafe fn choose(ch: &Chunk, lanes: usize, lights: &Lights) -> Chosen {
+unsafe fn choose(ch: &Chunk, em: &Emitters, lanes: usize, lights: &Lights) -> Chosen {
     let mut spherical = 0u32;
     for h in 0..2 {
-        spherical |= (solid_angle_half(ch, h) as u32) << (4 * h);
+        spherical |= (solid_angle_half(ch, em, h) as u32) << (4 * h);
     }
     let mut c = Chosen {
         bary: [[0.0; W]; 3],
@@ -727,7 +734,7 @@ unsafe fn choose(ch: &Chunk, lanes: usize, lights: &Lights) -> Chosen {
 /// gets as far as building the spherical triangle (bit `i` for lane
 /// `4 h + i`), with its operations in the same order.
 #[inline(always)]
-unsafe fn solid_angle_half(ch: &Chunk, h: usize) -> i32 {
+unsafe fn solid_angle_half(ch: &Chunk, em: &Emitters, h: usize) -> i32 {
     let ld = |a: &[f64; W]| _mm256_loadu_pd(a.as_ptr().add(4 * h));
     let ldf = |a: &[f32; W]| _mm256_cvtps_pd(_mm_loadu_ps(a.as_ptr().add(4 * h)));
     let (add, sub, mul) = (
@@ -741,14 +748,14 @@ unsafe fn solid_angle_half(ch: &Chunk, h: usize) -> i32 {
     let abs = |v| _mm256_andnot_pd(_mm256_set1_pd(-0.0), v);
     let p = [ldf(&ch.p[0]), ldf(&ch.p[1]), ldf(&ch.p[2])];
     let centroid = [
-        ld(&ch.centroid[0]),
-        ld(&ch.centroid[1]),
-        ld(&ch.centroid[2]),
+        ld(&em.centroid[0]),
+        ld(&em.centroid[1]),
+        ld(&em.centroid[2]),
     ];
-    let cross = [ld(&ch.cross[0]), ld(&ch.cross[1]), ld(&ch.cross[2])];
+    let cross = [ld(&em.cross[0]), ld(&em.cross[1]), ld(&em.cross[2])];
     let to = [0, 1, 2].map(|a| sub(centroid[a], p[a]));
     let d2 = dot(to, to);
-    let small = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(_mm256_set1_pd(4.0), ld(&ch.max_edge2)), d2);
+    let small = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(_mm256_set1_pd(4.0), ld(&em.max_edge2)), d2);
     let estimate = _mm256_div_pd(
         mul(_mm256_set1_pd(0.5), abs(dot(cross, to))),
         mul(d2, _mm256_sqrt_pd(d2)),
@@ -757,7 +764,7 @@ unsafe fn solid_angle_half(ch: &Chunk, h: usize) -> i32 {
         small,
         _mm256_cmp_pd::<_CMP_LT_OQ>(estimate, _mm256_set1_pd(0.25 * MIN_SPHERICAL_SAMPLE_AREA)),
     );
-    let vert = |j: usize| [0, 1, 2].map(|a| sub(ldf(&ch.v[j][a]), p[a]));
+    let vert = |j: usize| [0, 1, 2].map(|a| sub(ldf(&em.v[j][a]), p[a]));
     let (a, b, c) = (vert(0), vert(1), vert(2));
     let (la, lb, lc) = (
         _mm256_sqrt_pd(dot(a, a)),
@@ -799,6 +806,7 @@ unsafe fn solid_angle_half(ch: &Chunk, h: usize) -> i32 {
 #[target_feature(enable = "avx2")]
 unsafe fn finish_chunk(
     ch: &Chunk,
+    em: &Emitters,
     chosen: &Chosen,
     lanes: usize,
     rays: &mut [(Ray, f32)],
@@ -807,10 +815,10 @@ unsafe fn finish_chunk(
 ) -> u64 {
     let (p, p_err, ng) = (V3::load(&ch.p), V3::load(&ch.p_err), V3::load(&ch.ng));
     let (albedo, n) = (V3::load(&ch.albedo), V3::load(&ch.n));
-    let (v0, v1, v2) = (V3::load(&ch.v[0]), V3::load(&ch.v[1]), V3::load(&ch.v[2]));
-    let n_light = V3::load(&ch.n_light);
-    let (bary, p_tri, omega, area) = (&chosen.bary, &ch.p_tri, &chosen.omega, &ch.area);
-    let (radiance, att, light_area) = (&ch.radiance, &ch.att, &ch.light_area);
+    let (v0, v1, v2) = (V3::load(&em.v[0]), V3::load(&em.v[1]), V3::load(&em.v[2]));
+    let n_light = V3::load(&em.n_light);
+    let (bary, p_tri, omega, area) = (&chosen.bary, &ch.p_tri, &chosen.omega, &em.area);
+    let (radiance, att, light_area) = (&em.radiance, &em.att, &em.light_area);
     let zero = _mm256_setzero_ps();
 
     // hit_point(bary, v0, v1, v2).
@@ -1153,6 +1161,7 @@ mod tests {
         let (mut spherical, mut total) = (0, 0);
         for round in 0..4000 {
             let mut ch = Chunk::default();
+            let mut em = Emitters::default();
             let mut want = 0u32;
             for l in 0..W {
                 let size = [0.01, 1.0, 30.0][round % 3];
@@ -1176,27 +1185,29 @@ mod tests {
                 }
                 for a in 0..3 {
                     ch.p[a][l] = p[a];
-                    ch.centroid[a][l] = setup.centroid[a];
-                    ch.cross[a][l] = cross[a];
-                    for (lane, vj) in ch.v.iter_mut().zip(&v) {
+                    em.centroid[a][l] = setup.centroid[a];
+                    em.cross[a][l] = cross[a];
+                    for (lane, vj) in em.v.iter_mut().zip(&v) {
                         lane[a][l] = vj[a];
                     }
                 }
-                ch.max_edge2[l] = setup.max_edge2;
+                em.max_edge2[l] = setup.max_edge2;
                 let scalar =
                     SphericalTriangle::for_sampling_from(dv, &setup, cross, p.as_dvec3()).is_some();
                 want |= (scalar as u32) << l;
             }
             // Safety: AVX2 is checked above.
-            let got = unsafe { (solid_angle_half(&ch, 0) | solid_angle_half(&ch, 1) << 4) as u32 };
+            let got = unsafe {
+                (solid_angle_half(&ch, &em, 0) | solid_angle_half(&ch, &em, 1) << 4) as u32
+            };
             // The lanes stop before the solid angle itself; the scalar code
             // then drops a triangle whose solid angle is not positive.
             let got = (0..W).fold(0u32, |m, l| {
                 let dv = [0, 1, 2].map(|j| {
                     DVec3::new(
-                        ch.v[j][0][l] as f64,
-                        ch.v[j][1][l] as f64,
-                        ch.v[j][2][l] as f64,
+                        em.v[j][0][l] as f64,
+                        em.v[j][1][l] as f64,
+                        em.v[j][2][l] as f64,
                     )
                 });
                 let p = DVec3::new(ch.p[0][l] as f64, ch.p[1][l] as f64, ch.p[2][l] as f64);
