@@ -158,7 +158,36 @@ impl<'a> FlatIntersector<'a> {
     #[inline(always)]
     fn closest(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
         let s = ShearedRay::new(ray)?;
-        let r = LaneRay::new(&s);
+        self.closest_lane(&LaneRay::new(&s), t_max)
+    }
+
+    /// For each prepared ray (`None`: one that hits nothing) the closest
+    /// hit with `t` in `(0, t_max]`, as [`Intersector::closest_hits`]
+    /// gives it for the ray: for a wavefront whose rays were made in SIMD
+    /// lanes, which prepare them there too (eight divisions at once where
+    /// each query did three).
+    pub(crate) fn closest_prepared(
+        &self,
+        rays: &[(Option<LaneRay>, f32)],
+        out: &mut [Option<Hit>],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        // Safety: a `FlatIntersector` exists only where the CPU has
+        // AVX-512 F (`new` checks it).
+        unsafe {
+            x86::closest_prepared(self, rays, out)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (rays, out);
+            unreachable!("no FlatIntersector without AVX-512");
+        }
+    }
+
+    /// [`FlatIntersector::closest`] of a ray already prepared.
+    #[inline(always)]
+    fn closest_lane(&self, r: &LaneRay, t_max: f32) -> Option<Hit> {
+        let r = *r;
         // Every block's lanes first, at `t_max`. Not initialised: zeroing
         // them cost a tenth of a query.
         let mut lanes = [const { MaybeUninit::<Lanes>::uninit() }; MAX_BLOCKS];
@@ -254,10 +283,11 @@ impl<'a> FlatIntersector<'a> {
 }
 
 /// The parts of a [`ShearedRay`] the lanes read: the permuted origin, the
-/// permutation and the shear.
+/// permutation and the shear (a ray prepared for
+/// [`FlatIntersector::closest_prepared`]).
 #[derive(Clone, Copy, Debug)]
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-struct LaneRay {
+pub(crate) struct LaneRay {
     o: [f32; 3],
     k: [usize; 3],
     sx: f32,
@@ -278,6 +308,18 @@ impl LaneRay {
             sy,
             sz,
         }
+    }
+
+    /// The lane ray `ShearedRay::new` and [`LaneRay::new`] make of a ray
+    /// whose direction's largest component is on axis `kz`, computed
+    /// elsewhere with the same operations: the origin permuted as `k`
+    /// (`kx = kz + 1`, `ky = kx + 1`, modulo 3) and `sx = -dx / dz`, `sy =
+    /// -dy / dz`, `sz = 1 / dz`.
+    #[inline(always)]
+    pub(crate) fn from_parts(o: [f32; 3], kz: usize, sx: f32, sy: f32, sz: f32) -> LaneRay {
+        let kx = (kz + 1) % 3;
+        let k = [kx, (kx + 1) % 3, kz];
+        LaneRay { o, k, sx, sy, sz }
     }
 }
 
@@ -565,6 +607,26 @@ mod x86 {
     ) {
         for ((ray, t_max), o) in rays.iter().zip(out) {
             *o = f.closest(ray, *t_max);
+        }
+    }
+
+    /// [`FlatIntersector::closest_prepared`].
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn closest_prepared(
+        f: &FlatIntersector,
+        rays: &[(Option<LaneRay>, f32)],
+        out: &mut [Option<Hit>],
+    ) {
+        // A plain match: a closure would be compiled without the target
+        // features wherever it is not inlined.
+        for ((ray, t_max), o) in rays.iter().zip(out) {
+            *o = match ray {
+                Some(r) => f.closest_lane(r, *t_max),
+                None => None,
+            };
         }
     }
 

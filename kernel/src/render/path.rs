@@ -584,6 +584,12 @@ pub struct PathScratch {
     light_u: Vec<[f32; 3]>,
     #[cfg(target_arch = "x86_64")]
     next_queries: Vec<(Ray, f32)>,
+    /// The round's rays and the next round's as the flat intersector
+    /// takes them (made in the diffuse rounds' lanes).
+    #[cfg(target_arch = "x86_64")]
+    prepared: Vec<(Option<crate::geometry::flat::LaneRay>, f32)>,
+    #[cfg(target_arch = "x86_64")]
+    next_prepared: Vec<(Option<crate::geometry::flat::LaneRay>, f32)>,
 }
 
 /// The shadow rays of a round, through the coherent query when they are.
