@@ -552,6 +552,10 @@ pub struct ShadowQueue {
     /// Area-light samples waiting for [`lanes::finish`].
     #[cfg(target_arch = "x86_64")]
     pub pending: lanes::Pending,
+    /// Each entry's ray prepared for the flat intersector by
+    /// [`lanes::finish`] (`None` for the entries it did not fill).
+    #[cfg(target_arch = "x86_64")]
+    pub(crate) prepared: Vec<Option<crate::geometry::flat::LaneRay>>,
 }
 
 impl ShadowQueue {
@@ -560,13 +564,18 @@ impl ShadowQueue {
         self.contrib.clear();
         self.live.clear();
         #[cfg(target_arch = "x86_64")]
-        self.pending.clear();
+        {
+            self.pending.clear();
+            self.prepared.clear();
+        }
     }
 
     pub fn push(&mut self, ray: Ray, t_max: f32, c: Vec3, live: bool) {
         self.rays.push((ray, t_max));
         self.contrib.push(c);
         self.live.push(live);
+        #[cfg(target_arch = "x86_64")]
+        self.prepared.push(None);
     }
 
     /// Reserves an entry for a sample [`lanes::finish`] fills in (dead
@@ -585,6 +594,8 @@ impl ShadowQueue {
         self.rays.extend_from_slice(&PLACEHOLDER);
         self.contrib.push(Vec3::ZERO);
         self.live.push(false);
+        #[cfg(target_arch = "x86_64")]
+        self.prepared.push(None);
     }
 
     /// [`ShadowQueue::reserve`] `n` times, `n` at most 8.
@@ -600,6 +611,8 @@ impl ShadowQueue {
         self.rays.extend_from_slice(&PLACEHOLDERS[..n]);
         self.contrib.extend_from_slice(&[Vec3::ZERO; 8][..n]);
         self.live.extend_from_slice(&[false; 8][..n]);
+        #[cfg(target_arch = "x86_64")]
+        self.prepared.extend_from_slice(&[None; 8][..n]);
     }
 
     pub fn len(&self) -> usize {

@@ -235,7 +235,13 @@ impl<'a> FlatIntersector<'a> {
         let Some(s) = ShearedRay::new(ray) else {
             return false;
         };
-        let r = LaneRay::new(&s);
+        self.any_lane(&LaneRay::new(&s), t_max)
+    }
+
+    /// [`FlatIntersector::any`] of a ray already prepared.
+    #[inline(always)]
+    fn any_lane(&self, r: &LaneRay, t_max: f32) -> bool {
+        let r = *r;
         let mut lanes = MaybeUninit::<Lanes>::uninit();
         // A plain loop: `Iterator::any`'s closure would be compiled
         // without the caller's target features wherever it is not inlined.
@@ -246,6 +252,29 @@ impl<'a> FlatIntersector<'a> {
             }
         }
         false
+    }
+
+    /// [`FlatIntersector::blocked`] for rays prepared where they were made
+    /// (`prepared[i]` is `rays[i]`'s, `None` for one that hits nothing;
+    /// `rays` gives the limits).
+    pub(crate) fn blocked_prepared(
+        &self,
+        prepared: &[Option<LaneRay>],
+        rays: &[(Ray, f32)],
+        live: &[bool],
+        out: &mut [bool],
+    ) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        // Safety: a `FlatIntersector` exists only where the CPU has
+        // AVX-512 F (`new` checks it).
+        unsafe {
+            x86::blocked_prepared(self, prepared, rays, live, out)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (prepared, rays, live, out);
+            unreachable!("no FlatIntersector without AVX-512");
+        }
     }
 
     /// For each ray with `live` set whether anything is hit (as
@@ -284,12 +313,13 @@ impl<'a> FlatIntersector<'a> {
 
 /// The parts of a [`ShearedRay`] the lanes read: the permuted origin, the
 /// permutation and the shear (a ray prepared for
-/// [`FlatIntersector::closest_prepared`]).
+/// `FlatIntersector::closest_prepared` and `blocked_prepared`).
 #[derive(Clone, Copy, Debug)]
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-pub(crate) struct LaneRay {
+pub struct LaneRay {
     o: [f32; 3],
-    k: [usize; 3],
+    /// The permutation (`u8`s: a prepared ray is stored per query).
+    k: [u8; 3],
     sx: f32,
     sy: f32,
     sz: f32,
@@ -303,7 +333,7 @@ impl LaneRay {
         let o = s.origin();
         LaneRay {
             o: k.map(|a| o[a]),
-            k,
+            k: k.map(|a| a as u8),
             sx,
             sy,
             sz,
@@ -318,8 +348,101 @@ impl LaneRay {
     #[inline(always)]
     pub(crate) fn from_parts(o: [f32; 3], kz: usize, sx: f32, sy: f32, sz: f32) -> LaneRay {
         let kx = (kz + 1) % 3;
-        let k = [kx, (kx + 1) % 3, kz];
+        let k = [kx, (kx + 1) % 3, kz].map(|a| a as u8);
         LaneRay { o, k, sx, sy, sz }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) use lanes8::shear8;
+
+/// Rays prepared in AVX2 lanes by the code that makes them.
+#[cfg(target_arch = "x86_64")]
+mod lanes8 {
+    use super::LaneRay;
+    use crate::simd8::*;
+    use std::arch::x86_64::*;
+
+    /// `ShearedRay::new` and [`LaneRay::new`] for eight rays from `o` along `d`
+    /// in AVX2 lanes (which the caller must have):
+    /// the origins permuted, the axis of each direction's largest component
+    /// (x over y over z at ties), the shears `-dx / dz`, `-dy / dz`, `1 / dz`,
+    /// and the lanes whose direction is finite with `dz` nonzero (the others
+    /// hit nothing), each lane with the scalar operations.
+    #[inline(always)]
+    pub(crate) unsafe fn shear8(o: V3, d: V3) -> Sheared8 {
+        let ad = d.abs();
+        let (xy, xz, yz) = (gt(ad.x, ad.y), gt(ad.x, ad.z), gt(ad.y, ad.z));
+        // kz = 0 where x beats y and z, else 1 where y beats z, else 2.
+        let on_x = and(xy, xz);
+        let on_y = _mm256_andnot_ps(xy, yz);
+        // By kz = 0, 1, 2: (kx, ky) = (1, 2), (2, 0), (0, 1).
+        let dz = select3(on_x, on_y, d.x, d.y, d.z);
+        let dx = select3(on_x, on_y, d.y, d.z, d.x);
+        let dy = select3(on_x, on_y, d.z, d.x, d.y);
+        let ox = select3(on_x, on_y, o.y, o.z, o.x);
+        let oy = select3(on_x, on_y, o.z, o.x, o.y);
+        let oz = select3(on_x, on_y, o.x, o.y, o.z);
+        let neg = _mm256_set1_ps(-0.0);
+        let sx = _mm256_div_ps(_mm256_xor_ps(dx, neg), dz);
+        let sy = _mm256_div_ps(_mm256_xor_ps(dy, neg), dz);
+        let sz = _mm256_div_ps(_mm256_set1_ps(1.0), dz);
+        let ok = and(not(eq(dz, _mm256_setzero_ps())), d.finite());
+        let kz = _mm256_sub_epi32(
+            _mm256_set1_epi32(2),
+            _mm256_add_epi32(
+                _mm256_and_si256(_mm256_castps_si256(on_x), _mm256_set1_epi32(2)),
+                _mm256_and_si256(_mm256_castps_si256(on_y), _mm256_set1_epi32(1)),
+            ),
+        );
+        let mut k = [0i32; W];
+        _mm256_storeu_si256(k.as_mut_ptr().cast(), kz);
+        let (mut os, mut ss) = ([[0.0f32; W]; 3], [[0.0f32; W]; 3]);
+        for (out, v) in os.iter_mut().zip([ox, oy, oz]) {
+            _mm256_storeu_ps(out.as_mut_ptr(), v);
+        }
+        for (out, v) in ss.iter_mut().zip([sx, sy, sz]) {
+            _mm256_storeu_ps(out.as_mut_ptr(), v);
+        }
+        Sheared8 {
+            o: os,
+            kz: k,
+            s: ss,
+            ok: _mm256_movemask_ps(ok) as u32,
+        }
+    }
+
+    /// Eight rays as [`shear8`] prepares them, lane by lane.
+    pub(crate) struct Sheared8 {
+        o: [[f32; W]; 3],
+        kz: [i32; W],
+        s: [[f32; W]; 3],
+        ok: u32,
+    }
+
+    impl Sheared8 {
+        /// Lane `j` as a [`LaneRay`] (`None`: it hits nothing).
+        #[inline(always)]
+        pub(crate) fn lane(&self, j: usize) -> Option<LaneRay> {
+            if self.ok >> j & 1 == 0 {
+                return None;
+            }
+            let (o, s) = (&self.o, &self.s);
+            let o = [o[0][j], o[1][j], o[2][j]];
+            Some(LaneRay::from_parts(
+                o,
+                self.kz[j] as usize,
+                s[0][j],
+                s[1][j],
+                s[2][j],
+            ))
+        }
+    }
+
+    /// `a` where `kz0`, else `b` where `kz1`, else `c`.
+    #[inline(always)]
+    unsafe fn select3(kz0: __m256, kz1: __m256, a: __m256, b: __m256, c: __m256) -> __m256 {
+        _mm256_blendv_ps(_mm256_blendv_ps(c, b, kz1), a, kz0)
     }
 }
 
@@ -476,7 +599,7 @@ mod x86 {
             _mm512_set1_ps(r.sy),
             _mm512_set1_ps(r.sz),
         );
-        let [kx, ky, kz] = r.k;
+        let [kx, ky, kz] = r.k.map(usize::from);
         let mut x = [zero; 3];
         let mut y = [zero; 3];
         let mut z = [zero; 3];
@@ -639,6 +762,31 @@ mod x86 {
         for ((ray, t_max), o) in rays.iter().zip(out) {
             *o = f.any(ray, *t_max);
         }
+    }
+
+    /// [`FlatIntersector::blocked_prepared`].
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn blocked_prepared(
+        f: &FlatIntersector,
+        prepared: &[Option<LaneRay>],
+        rays: &[(Ray, f32)],
+        live: &[bool],
+        out: &mut [bool],
+    ) -> usize {
+        let mut traced = 0;
+        for (((r, (_, t_max)), &l), o) in prepared.iter().zip(rays).zip(live).zip(out) {
+            *o = !l || {
+                traced += 1;
+                match r {
+                    Some(r) => f.any_lane(r, *t_max),
+                    None => false,
+                }
+            };
+        }
+        traced
     }
 
     /// [`FlatIntersector::blocked`].

@@ -20,6 +20,7 @@
 //! results are the same bit for bit: `render` tests compare the images.
 
 use super::{EmitterGeom, Lights, SHADOW_EPSILON};
+use crate::geometry::flat::{shear8, LaneRay};
 use crate::geometry::{gamma, Ray};
 use crate::sampling::{spherical_range_tans, SphericalTriangle, MIN_SPHERICAL_SAMPLE_AREA};
 use crate::simd8::*;
@@ -650,6 +651,7 @@ pub unsafe fn finish(
     rays: &mut [(Ray, f32)],
     contrib: &mut [Vec3],
     live: &mut [bool],
+    prepared: &mut [Option<LaneRay>],
 ) -> u64 {
     let mut guarded = 0;
     let mut em = Emitters::default();
@@ -662,7 +664,13 @@ pub unsafe fn finish(
         let lanes = (pending.len - k * W).min(W);
         lights.columns.gather(chunk, lanes, &mut em);
         let chosen = choose(chunk, &em, lanes, lights);
-        guarded += finish_chunk(chunk, &em, &chosen, lanes, rays, contrib, live);
+        let out = Out {
+            rays: &mut *rays,
+            contrib: &mut *contrib,
+            live: &mut *live,
+            prepared: &mut *prepared,
+        };
+        guarded += finish_chunk(chunk, &em, &chosen, lanes, out);
     }
     guarded
 }
@@ -804,15 +812,7 @@ unsafe fn solid_angle_half(ch: &Chunk, em: &Emitters, h: usize) -> i32 {
 }
 
 #[target_feature(enable = "avx2")]
-unsafe fn finish_chunk(
-    ch: &Chunk,
-    em: &Emitters,
-    chosen: &Chosen,
-    lanes: usize,
-    rays: &mut [(Ray, f32)],
-    contrib: &mut [Vec3],
-    live: &mut [bool],
-) -> u64 {
+unsafe fn finish_chunk(ch: &Chunk, em: &Emitters, chosen: &Chosen, lanes: usize, out: Out) -> u64 {
     let (p, p_err, ng) = (V3::load(&ch.p), V3::load(&ch.p_err), V3::load(&ch.ng));
     let (albedo, n) = (V3::load(&ch.albedo), V3::load(&ch.n));
     let (v0, v1, v2) = (V3::load(&em.v[0]), V3::load(&em.v[1]), V3::load(&em.v[2]));
@@ -935,12 +935,20 @@ unsafe fn finish_chunk(
     let ok = _mm256_movemask_ps(and(ok, c_finite)) as u32 & chosen.alive;
 
     let t_max = 1.0 - SHADOW_EPSILON;
+    let sheared = shear8(from, dir);
     let (from, dir, cvec) = (from.lanes(), dir.lanes(), cvec.lanes());
+    let Out {
+        rays,
+        contrib,
+        live,
+        prepared,
+    } = out;
     for (i, &slot) in ch.slot.iter().enumerate().take(lanes) {
         let slot = slot as usize;
         if ok >> i & 1 != 0 {
             let at = |v: &[[f32; W]; 3]| Vec3::new(v[0][i], v[1][i], v[2][i]);
             rays[slot] = (Ray::new(at(&from), at(&dir)), t_max);
+            prepared[slot] = sheared.lane(i);
             contrib[slot] = at(&cvec);
             live[slot] = true;
         } else {
@@ -948,6 +956,16 @@ unsafe fn finish_chunk(
         }
     }
     (guard & ((1u32 << lanes) - 1)).count_ones() as u64
+}
+
+/// Where [`finish`] writes a sample's shadow entry: its ray, contribution,
+/// whether it holds a sample, and its ray prepared for the flat
+/// intersector.
+struct Out<'a> {
+    rays: &'a mut [(Ray, f32)],
+    contrib: &'a mut [Vec3],
+    live: &'a mut [bool],
+    prepared: &'a mut [Option<LaneRay>],
 }
 
 /// The density of light sampling (scalar `pdf`) in `f64` lanes: `p_tri /

@@ -401,7 +401,15 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                 // light, below: one pass over the paths instead of two.)
                 unsafe { super::continuation::finish(conts, cont_rays) };
             }
-            self.trace_shadows(coherent, shadows, occluded, traced, traced_hits, stats);
+            self.trace_shadows(
+                coherent,
+                false,
+                shadows,
+                occluded,
+                traced,
+                traced_hits,
+                stats,
+            );
             // Every path shaded in this round, continuing or not: its
             // direct light, then its continuation if one was queued for
             // lanes (in the order queued).
@@ -430,9 +438,13 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
     /// The round's shadow rays: the area-light samples queued for lanes
     /// finished first, then every entry that holds a sample traced
     /// (`occluded` answers for each entry, and is set for those without).
+    /// `prepared`: every entry was reserved for the lanes, which prepare
+    /// its ray for the flat intersector too.
+    #[allow(clippy::too_many_arguments)]
     fn trace_shadows(
         &self,
         coherent: bool,
+        prepared: bool,
         shadows: &mut ShadowQueue,
         occluded: &mut Vec<bool>,
         traced: &mut Vec<(Ray, f32)>,
@@ -457,6 +469,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                     &mut shadows.rays,
                     &mut shadows.contrib,
                     &mut shadows.live,
+                    &mut shadows.prepared,
                 )
             };
         }
@@ -471,7 +484,16 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         if let Some(f) = flat.filter(|_| reserved && self.scene.lights.shadows) {
             // The flat intersector skips the entries without a sample
             // itself (no copy of the others).
-            stats.shadow_rays += f.blocked(&shadows.rays, &shadows.live, occluded) as u64;
+            stats.shadow_rays += if prepared {
+                #[cfg(target_arch = "x86_64")]
+                let traced =
+                    f.blocked_prepared(&shadows.prepared, &shadows.rays, &shadows.live, occluded);
+                #[cfg(not(target_arch = "x86_64"))]
+                let traced = f.blocked(&shadows.rays, &shadows.live, occluded);
+                traced
+            } else {
+                f.blocked(&shadows.rays, &shadows.live, occluded)
+            } as u64;
         } else if !reserved {
             // Without `shadows` nothing can cast one: every sample counts.
             if self.scene.lights.shadows {

@@ -23,7 +23,7 @@
 
 use super::{Path, PathScratch, PathTracer, PREFETCH_FROM, RR_AFTER, SAFETY_CAP};
 use crate::geometry::bvh4::prefetch_record;
-use crate::geometry::flat::LaneRay;
+use crate::geometry::flat::{shear8, LaneRay};
 use crate::geometry::{gamma, Accel, Hit, Intersector, OneAtATime, Ray};
 use crate::lights::lanes::{At, AtLanes};
 use crate::lights::ShadowQueue;
@@ -172,7 +172,16 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                 light_u,
                 stats,
             );
-            self.trace_shadows(coherent, shadows, occluded, traced, traced_hits, stats);
+            // Every entry is reserved for the lanes (area lights only).
+            self.trace_shadows(
+                coherent,
+                true,
+                shadows,
+                occluded,
+                traced,
+                traced_hits,
+                stats,
+            );
             for &i in live.iter() {
                 paths[i as usize].add_direct(shadows, occluded);
             }
@@ -303,7 +312,7 @@ impl<V: Variant> PathTracer<'_, '_, V> {
             let ng = ng_front.scale(side);
             let (o, wi, pdf, ok) = diffuse_rays(pt, p_err, ng, ng, load8(&g.u[0]), load8(&g.u[1]));
             // The new rays prepared for the flat intersector.
-            let sheared = shear(o, wi);
+            let sheared = shear8(o, wi);
             // advance: the throughput, Russian roulette.
             let beta = V3::load(&g.beta).mul(V3::load(&g.albedo));
             let finite = beta.finite();
@@ -399,78 +408,8 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                 stats.bounce_rays += 1;
                 next.push(i);
                 next_queries.push((Ray::new(at3(&o), at3(&wi)), f32::INFINITY));
-                let lane = if sheared.ok >> j & 1 != 0 {
-                    let (o, s) = (&sheared.o, &sheared.s);
-                    let o = [o[0][j], o[1][j], o[2][j]];
-                    let kz = sheared.kz[j] as usize;
-                    Some(LaneRay::from_parts(o, kz, s[0][j], s[1][j], s[2][j]))
-                } else {
-                    None
-                };
-                next_prepared.push((lane, f32::INFINITY));
+                next_prepared.push((sheared.lane(j), f32::INFINITY));
             }
         }
     }
-}
-
-/// `ShearedRay::new` and `LaneRay::new` for eight rays from `o` along `d`:
-/// the origins permuted, the axis of each direction's largest component
-/// (x over y over z at ties), the shears `-dx / dz`, `-dy / dz`, `1 / dz`,
-/// and the lanes whose direction is finite with `dz` nonzero (the others
-/// hit nothing), each lane with the scalar operations.
-#[inline(always)]
-unsafe fn shear(o: V3, d: V3) -> Sheared {
-    let ad = d.abs();
-    let (xy, xz, yz) = (gt(ad.x, ad.y), gt(ad.x, ad.z), gt(ad.y, ad.z));
-    // kz = 0 where x beats y and z, else 1 where y beats z, else 2.
-    let on_x = and(xy, xz);
-    let on_y = _mm256_andnot_ps(xy, yz);
-    // By kz = 0, 1, 2: (kx, ky) = (1, 2), (2, 0), (0, 1).
-    let dz = select3(on_x, on_y, d.x, d.y, d.z);
-    let dx = select3(on_x, on_y, d.y, d.z, d.x);
-    let dy = select3(on_x, on_y, d.z, d.x, d.y);
-    let ox = select3(on_x, on_y, o.y, o.z, o.x);
-    let oy = select3(on_x, on_y, o.z, o.x, o.y);
-    let oz = select3(on_x, on_y, o.x, o.y, o.z);
-    let neg = _mm256_set1_ps(-0.0);
-    let sx = _mm256_div_ps(_mm256_xor_ps(dx, neg), dz);
-    let sy = _mm256_div_ps(_mm256_xor_ps(dy, neg), dz);
-    let sz = _mm256_div_ps(_mm256_set1_ps(1.0), dz);
-    let ok = and(not(eq(dz, _mm256_setzero_ps())), d.finite());
-    let kz = _mm256_sub_epi32(
-        _mm256_set1_epi32(2),
-        _mm256_add_epi32(
-            _mm256_and_si256(_mm256_castps_si256(on_x), _mm256_set1_epi32(2)),
-            _mm256_and_si256(_mm256_castps_si256(on_y), _mm256_set1_epi32(1)),
-        ),
-    );
-    let mut k = [0i32; W];
-    _mm256_storeu_si256(k.as_mut_ptr().cast(), kz);
-    let (mut os, mut ss) = ([[0.0f32; W]; 3], [[0.0f32; W]; 3]);
-    for (out, v) in os.iter_mut().zip([ox, oy, oz]) {
-        _mm256_storeu_ps(out.as_mut_ptr(), v);
-    }
-    for (out, v) in ss.iter_mut().zip([sx, sy, sz]) {
-        _mm256_storeu_ps(out.as_mut_ptr(), v);
-    }
-    Sheared {
-        o: os,
-        kz: k,
-        s: ss,
-        ok: _mm256_movemask_ps(ok) as u32,
-    }
-}
-
-/// Eight rays as [`shear`] prepares them, lane by lane.
-struct Sheared {
-    o: [[f32; W]; 3],
-    kz: [i32; W],
-    s: [[f32; W]; 3],
-    ok: u32,
-}
-
-/// `a` where `kz0`, else `b` where `kz1`, else `c`.
-#[inline(always)]
-unsafe fn select3(kz0: __m256, kz1: __m256, a: __m256, b: __m256, c: __m256) -> __m256 {
-    _mm256_blendv_ps(_mm256_blendv_ps(c, b, kz1), a, kz0)
 }
