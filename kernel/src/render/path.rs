@@ -130,6 +130,8 @@ pub struct PathTracer<'s, 'a, V: Variant> {
     /// rather than the renderer's own depth.
     capped: bool,
     one_at_a_time: bool,
+    /// The scene's intersector with one ray at a time batch queries.
+    one: OneAtATime<'s, Accel<'a>>,
     /// Area-light samples and continuation rays finished in AVX2 lanes
     /// ([`crate::lights::lanes`], `continuation`): variants with one
     /// diffuse lobe, on CPUs with AVX2.
@@ -150,9 +152,20 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             config,
             capped,
             one_at_a_time: false,
+            one: OneAtATime(&scene.accel),
             lanes: V::SINGLE_DIFFUSE && lanes_available(),
             #[cfg(target_arch = "x86_64")]
             diffuse: diffuse::DiffuseLanes::new::<V>(scene),
+        }
+    }
+
+    /// The scene's intersector as the wavefront queries it: through its
+    /// batch queries, or each ray alone (`one_at_a_time`).
+    fn intersector(&self) -> &dyn Intersector {
+        if self.one_at_a_time {
+            &self.one
+        } else {
+            &self.scene.accel
         }
     }
 
@@ -330,12 +343,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
             // Safety: `diffuse` is set only where the CPU has AVX2.
             return unsafe { self.trace_diffuse(dl, scratch, stats) };
         }
-        let one = OneAtATime(&self.scene.accel);
-        let accel: &dyn Intersector = if self.one_at_a_time {
-            &one
-        } else {
-            &self.scene.accel
-        };
+        let accel = self.intersector();
         let PathScratch {
             bsdf,
             paths,
@@ -451,12 +459,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         traced_hits: &mut Vec<bool>,
         stats: &mut RenderStats,
     ) {
-        let one = OneAtATime(&self.scene.accel);
-        let accel: &dyn Intersector = if self.one_at_a_time {
-            &one
-        } else {
-            &self.scene.accel
-        };
+        let accel = self.intersector();
         #[cfg(target_arch = "x86_64")]
         let reserved = !shadows.pending.is_empty();
         #[cfg(target_arch = "x86_64")]

@@ -24,7 +24,7 @@
 use super::{Path, PathScratch, PathTracer, PREFETCH_FROM, RR_AFTER, SAFETY_CAP};
 use crate::geometry::bvh4::prefetch_record;
 use crate::geometry::flat::{shear8, LaneRay};
-use crate::geometry::{gamma, Accel, Hit, Intersector, OneAtATime, Ray};
+use crate::geometry::{gamma, Accel, Hit, Ray};
 use crate::lights::lanes::{At, AtLanes};
 use crate::lights::ShadowQueue;
 use crate::render::continuation::diffuse_rays;
@@ -102,12 +102,7 @@ impl<V: Variant> PathTracer<'_, '_, V> {
         scratch: &mut PathScratch,
         stats: &mut RenderStats,
     ) {
-        let one = OneAtATime(&self.scene.accel);
-        let accel: &dyn Intersector = if self.one_at_a_time {
-            &one
-        } else {
-            &self.scene.accel
-        };
+        let accel = self.intersector();
         let PathScratch {
             paths,
             live,
