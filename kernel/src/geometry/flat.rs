@@ -956,9 +956,80 @@ mod tests {
             .collect()
     }
 
+    /// `rays` prepared eight at a time by [`shear8`], as the wavefront
+    /// prepares its rays (scalar, where the CPU lacks AVX2).
+    fn prepare(rays: &[(Ray, f32)]) -> Vec<(Option<LaneRay>, f32)> {
+        let mut out = Vec::with_capacity(rays.len());
+        for chunk in rays.chunks(8) {
+            if !is_x86_feature_detected!("avx2") {
+                out.extend(
+                    chunk
+                        .iter()
+                        .map(|(r, t)| (ShearedRay::new(r).map(|s| LaneRay::new(&s)), *t)),
+                );
+                continue;
+            }
+            let mut o = [[0.0f32; 8]; 3];
+            let mut d = [[0.0f32; 8]; 3];
+            for (i, (r, _)) in chunk.iter().enumerate() {
+                for a in 0..3 {
+                    o[a][i] = r.o[a];
+                    d[a][i] = r.d[a];
+                }
+            }
+            // Safety: AVX2 is checked above.
+            let s = unsafe {
+                use crate::simd8::V3;
+                shear8(V3::load(&o), V3::load(&d))
+            };
+            out.extend(chunk.iter().enumerate().map(|(i, (_, t))| (s.lane(i), *t)));
+        }
+        out
+    }
+
+    /// `shear8` gives each lane what `ShearedRay::new` and `LaneRay::new`
+    /// give the ray, bit for bit: directions with ties between their
+    /// largest components (either sign, zeros of either sign), axis
+    /// aligned, tiny and huge, zero and not finite.
+    #[test]
+    fn rays_sheared_in_lanes_equal_rays_sheared_alone() {
+        if !is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut rng = Rng::new(12, 34);
+        let special = [
+            Vec3::new(1.0, 1.0, 0.5),
+            Vec3::new(1.0, -1.0, 1.0),
+            Vec3::new(-2.0, 2.0, -2.0),
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::new(-0.0, 2.0, 2.0),
+            Vec3::new(3.0, -0.0, 0.0),
+            Vec3::new(1e-30, -1e-30, 1e-31),
+            Vec3::new(1e30, 1e30, -1e30),
+            Vec3::ZERO,
+            Vec3::new(f32::NAN, 1.0, 0.0),
+            Vec3::new(0.0, f32::NEG_INFINITY, 1.0),
+        ];
+        let mut rays: Vec<(Ray, f32)> = special
+            .iter()
+            .map(|&d| (Ray::new(v(&mut rng) * 5.0 - 2.0, d), 1.0))
+            .collect();
+        rays.extend((0..1000).map(|_| (Ray::new(v(&mut rng) * 9.0, v(&mut rng) - 0.5), 1.0)));
+        let bits = |r: Option<LaneRay>| {
+            r.map(|r| {
+                let f = [r.o[0], r.o[1], r.o[2], r.sx, r.sy, r.sz].map(f32::to_bits);
+                (f, r.k)
+            })
+        };
+        for ((ray, _), (got, _)) in rays.iter().zip(prepare(&rays)) {
+            let want = ShearedRay::new(ray).map(|s| LaneRay::new(&s));
+            assert_eq!(bits(got), bits(want), "{ray:?}");
+        }
+    }
+
     /// Closest and any hits, single and batched, equal the linear
     /// intersector's on every block size around the lane counts, at tiny,
-    /// unit and huge scales.
+    /// unit and huge scales; so do the queries of prepared rays.
     #[test]
     fn answers_equal_the_linear_intersector() {
         let mut rng = Rng::new(5, 9);
@@ -992,6 +1063,20 @@ mod tests {
                     for (i, &b) in blocked.iter().enumerate() {
                         assert_eq!(b, !live[i] || any[i], "n {n} scale {scale} ray {i}");
                     }
+                    // The same rays prepared in lanes, as the renderer's
+                    // wavefront prepares them.
+                    let prepared = prepare(&rays);
+                    let mut hits_p = vec![None; rays.len()];
+                    flat.closest_prepared(&prepared, &mut hits_p);
+                    let lanes: Vec<Option<LaneRay>> = prepared.iter().map(|p| p.0).collect();
+                    let mut blocked_p = vec![false; rays.len()];
+                    let traced_p = flat.blocked_prepared(&lanes, &rays, &live, &mut blocked_p);
+                    assert_eq!(
+                        (traced_p, &blocked_p),
+                        (traced, &blocked),
+                        "n {n} scale {scale}"
+                    );
+                    assert_eq!(hits_p, hits, "n {n} scale {scale}");
                     for (i, (ray, t_max)) in rays.iter().enumerate() {
                         let want = lin.closest_hit(ray, *t_max);
                         let ctx = format!("n {n} scale {scale} ray {ray:?} t_max {t_max}");
