@@ -104,6 +104,7 @@ impl PinholeCamera {
 mod x86 {
     use super::{CameraSample, PinholeCamera};
     use crate::geometry::Ray;
+    use crate::sampling::R2_STEPS;
     use crate::simd8::W;
     use glam::Vec3;
     use std::arch::x86_64::*;
@@ -132,8 +133,8 @@ mod x86 {
             let (jx, jy) = if jitter {
                 let k = _mm256_loadu_si256(k.as_ptr().cast());
                 (
-                    r2_lane(k, A1, _mm256_loadu_ps(o[0].as_ptr())),
-                    r2_lane(k, A2, _mm256_loadu_ps(o[1].as_ptr())),
+                    r2_lane(k, R2_STEPS[0], _mm256_loadu_ps(o[0].as_ptr())),
+                    r2_lane(k, R2_STEPS[1], _mm256_loadu_ps(o[1].as_ptr())),
                 )
             } else {
                 (_mm256_set1_ps(0.5), _mm256_set1_ps(0.5))
@@ -227,10 +228,6 @@ mod x86 {
         );
         _mm256_srli_epi64::<40>(p)
     }
-
-    /// 1 / g and 1 / g^2 in 0.64 fixed point, as `r2`.
-    const A1: u64 = 0xC13F_A9A9_02A6_328F;
-    const A2: u64 = 0x91E1_0DA5_C79E_7B1D;
 
     /// One coordinate of `r2(k, offset)` for eight `k`: the top 24 bits of
     /// `k a mod 2^64` as a fraction, plus the offset, wrapped into

@@ -552,8 +552,9 @@ pub struct ShadowQueue {
     /// Area-light samples waiting for [`lanes::finish`].
     #[cfg(target_arch = "x86_64")]
     pub pending: lanes::Pending,
-    /// Each entry's ray prepared for the flat intersector by
-    /// [`lanes::finish`] (`None` for the entries it did not fill).
+    /// Each entry's ray prepared for the flat intersector, where
+    /// [`lanes::finish`] is asked to (it sizes this to the queue; `None`
+    /// for the entries it did not fill).
     #[cfg(target_arch = "x86_64")]
     pub(crate) prepared: Vec<Option<crate::geometry::flat::LaneRay>>,
 }
@@ -574,31 +575,19 @@ impl ShadowQueue {
         self.rays.push((ray, t_max));
         self.contrib.push(c);
         self.live.push(live);
-        #[cfg(target_arch = "x86_64")]
-        self.prepared.push(None);
     }
 
     /// Reserves an entry for a sample [`lanes::finish`] fills in (dead
-    /// until then). The placeholder is a constant, copied from memory: a
-    /// `Ray` built on the stack and copied was read back across two
-    /// stores, a store-forwarding stall that cost 5% of the Cornell box.
+    /// until then).
     #[inline(always)]
     pub fn reserve(&mut self) {
-        const PLACEHOLDER: [(Ray, f32); 1] = [(
-            Ray {
-                o: Vec3::ZERO,
-                d: Vec3::Z,
-            },
-            0.0,
-        )];
-        self.rays.extend_from_slice(&PLACEHOLDER);
-        self.contrib.push(Vec3::ZERO);
-        self.live.push(false);
-        #[cfg(target_arch = "x86_64")]
-        self.prepared.push(None);
+        self.reserve_n(1);
     }
 
-    /// [`ShadowQueue::reserve`] `n` times, `n` at most 8.
+    /// [`ShadowQueue::reserve`] `n` times, `n` at most 8. The placeholders
+    /// are constants, copied from memory: a `Ray` built on the stack and
+    /// copied was read back across two stores, a store-forwarding stall
+    /// that cost 5% of the Cornell box.
     #[inline(always)]
     pub fn reserve_n(&mut self, n: usize) {
         const PLACEHOLDERS: [(Ray, f32); 8] = [(
@@ -611,8 +600,6 @@ impl ShadowQueue {
         self.rays.extend_from_slice(&PLACEHOLDERS[..n]);
         self.contrib.extend_from_slice(&[Vec3::ZERO; 8][..n]);
         self.live.extend_from_slice(&[false; 8][..n]);
-        #[cfg(target_arch = "x86_64")]
-        self.prepared.extend_from_slice(&[None; 8][..n]);
     }
 
     pub fn len(&self) -> usize {

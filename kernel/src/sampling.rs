@@ -411,13 +411,15 @@ pub fn power_heuristic(f: f32, g: f32) -> f32 {
     }
 }
 
+/// The steps of [`r2`]'s two coordinates: 1 / g and 1 / g^2, g the
+/// plastic number, in 0.64 fixed point.
+pub(crate) const R2_STEPS: [u64; 2] = [0xC13F_A9A9_02A6_328F, 0x91E1_0DA5_C79E_7B1D];
+
 /// Point `k` of Roberts' R2 sequence in `[0, 1)^2`, shifted by `offset`
 /// (a Cranley-Patterson rotation) and wrapped: low-discrepancy for every
 /// prefix, so any sample count is well stratified.
 pub fn r2(k: u32, offset: [f32; 2]) -> [f32; 2] {
-    // 1 / g and 1 / g^2, g the plastic number, in 0.64 fixed point.
-    const A1: u64 = 0xC13F_A9A9_02A6_328F;
-    const A2: u64 = 0x91E1_0DA5_C79E_7B1D;
+    let [a1, a2] = R2_STEPS;
     let k = k as u64;
     let wrap = |a: u64, o: f32| {
         let x = (k.wrapping_mul(a) >> 40) as f32 * (1.0 / (1u64 << 24) as f32) + o;
@@ -429,7 +431,7 @@ pub fn r2(k: u32, offset: [f32; 2]) -> [f32; 2] {
             x
         }
     };
-    [wrap(A1, offset[0]), wrap(A2, offset[1])]
+    [wrap(a1, offset[0]), wrap(a2, offset[1])]
 }
 
 #[cfg(test)]

@@ -166,22 +166,15 @@ impl<'a> FlatIntersector<'a> {
     /// gives it for the ray: for a wavefront whose rays were made in SIMD
     /// lanes, which prepare them there too (eight divisions at once where
     /// each query did three).
+    #[cfg(target_arch = "x86_64")]
     pub(crate) fn closest_prepared(
         &self,
         rays: &[(Option<LaneRay>, f32)],
         out: &mut [Option<Hit>],
     ) {
-        #[cfg(target_arch = "x86_64")]
         // Safety: a `FlatIntersector` exists only where the CPU has
         // AVX-512 F (`new` checks it).
-        unsafe {
-            x86::closest_prepared(self, rays, out)
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            let _ = (rays, out);
-            unreachable!("no FlatIntersector without AVX-512");
-        }
+        unsafe { x86::closest_prepared(self, rays, out) }
     }
 
     /// [`FlatIntersector::closest`] of a ray already prepared.
@@ -257,6 +250,7 @@ impl<'a> FlatIntersector<'a> {
     /// [`FlatIntersector::blocked`] for rays prepared where they were made
     /// (`prepared[i]` is `rays[i]`'s, `None` for one that hits nothing;
     /// `rays` gives the limits).
+    #[cfg(target_arch = "x86_64")]
     pub(crate) fn blocked_prepared(
         &self,
         prepared: &[Option<LaneRay>],
@@ -264,17 +258,9 @@ impl<'a> FlatIntersector<'a> {
         live: &[bool],
         out: &mut [bool],
     ) -> usize {
-        #[cfg(target_arch = "x86_64")]
         // Safety: a `FlatIntersector` exists only where the CPU has
         // AVX-512 F (`new` checks it).
-        unsafe {
-            x86::blocked_prepared(self, prepared, rays, live, out)
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            let _ = (prepared, rays, live, out);
-            unreachable!("no FlatIntersector without AVX-512");
-        }
+        unsafe { x86::blocked_prepared(self, prepared, rays, live, out) }
     }
 
     /// For each ray with `live` set whether anything is hit (as
@@ -331,13 +317,7 @@ impl LaneRay {
     fn new(s: &ShearedRay) -> LaneRay {
         let (k, sx, sy, sz) = s.parts();
         let o = s.origin();
-        LaneRay {
-            o: k.map(|a| o[a]),
-            k: k.map(|a| a as u8),
-            sx,
-            sy,
-            sz,
-        }
+        LaneRay::from_parts(k.map(|a| o[a]), k[2], sx, sy, sz)
     }
 
     /// The lane ray `ShearedRay::new` and [`LaneRay::new`] make of a ray

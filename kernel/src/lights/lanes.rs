@@ -421,7 +421,8 @@ static COMPACT: [[u32; W]; 256] = {
 };
 
 impl Pending {
-    /// Empties the queue, keeping its columns for reuse.
+    /// Empties the queue, keeping its chunks for reuse (lanes past `len`
+    /// are never read).
     pub fn clear(&mut self) {
         self.len = 0;
     }
@@ -631,7 +632,7 @@ impl Pending {
         );
         // Lane `t` of the next chunk is sample `W - o + t` of the eight.
         put.u32_unpermuted(&mut a.slot, &mut b.slot, slots, _mm256_set1_epi32(W as i32));
-        self.len += keep.count_ones() as usize;
+        self.len += kept;
         keep
     }
 }
@@ -651,8 +652,13 @@ pub unsafe fn finish(
     rays: &mut [(Ray, f32)],
     contrib: &mut [Vec3],
     live: &mut [bool],
-    prepared: &mut [Option<LaneRay>],
+    prepared: Option<&mut Vec<Option<LaneRay>>>,
 ) -> u64 {
+    let mut prepared = prepared;
+    if let Some(p) = prepared.as_deref_mut() {
+        p.clear();
+        p.resize(rays.len(), None);
+    }
     let mut guarded = 0;
     let mut em = Emitters::default();
     for (k, chunk) in pending
@@ -668,7 +674,7 @@ pub unsafe fn finish(
             rays: &mut *rays,
             contrib: &mut *contrib,
             live: &mut *live,
-            prepared: &mut *prepared,
+            prepared: prepared.as_deref_mut().map(|p| &mut p[..]),
         };
         guarded += finish_chunk(chunk, &em, &chosen, lanes, out);
     }
@@ -935,20 +941,28 @@ unsafe fn finish_chunk(ch: &Chunk, em: &Emitters, chosen: &Chosen, lanes: usize,
     let ok = _mm256_movemask_ps(and(ok, c_finite)) as u32 & chosen.alive;
 
     let t_max = 1.0 - SHADOW_EPSILON;
-    let sheared = shear8(from, dir);
+    // (Not `Option::map`: a closure is compiled without the target
+    // features wherever it is not inlined.)
+    let sheared = if out.prepared.is_some() {
+        Some(shear8(from, dir))
+    } else {
+        None
+    };
     let (from, dir, cvec) = (from.lanes(), dir.lanes(), cvec.lanes());
     let Out {
         rays,
         contrib,
         live,
-        prepared,
+        mut prepared,
     } = out;
     for (i, &slot) in ch.slot.iter().enumerate().take(lanes) {
         let slot = slot as usize;
         if ok >> i & 1 != 0 {
             let at = |v: &[[f32; W]; 3]| Vec3::new(v[0][i], v[1][i], v[2][i]);
             rays[slot] = (Ray::new(at(&from), at(&dir)), t_max);
-            prepared[slot] = sheared.lane(i);
+            if let (Some(p), Some(s)) = (prepared.as_deref_mut(), &sheared) {
+                p[slot] = s.lane(i);
+            }
             contrib[slot] = at(&cvec);
             live[slot] = true;
         } else {
@@ -959,13 +973,13 @@ unsafe fn finish_chunk(ch: &Chunk, em: &Emitters, chosen: &Chosen, lanes: usize,
 }
 
 /// Where [`finish`] writes a sample's shadow entry: its ray, contribution,
-/// whether it holds a sample, and its ray prepared for the flat
-/// intersector.
+/// whether it holds a sample, and (where asked) its ray prepared for the
+/// flat intersector.
 struct Out<'a> {
     rays: &'a mut [(Ray, f32)],
     contrib: &'a mut [Vec3],
     live: &'a mut [bool],
-    prepared: &'a mut [Option<LaneRay>],
+    prepared: Option<&'a mut [Option<LaneRay>]>,
 }
 
 /// The density of light sampling (scalar `pdf`) in `f64` lanes: `p_tri /

@@ -446,13 +446,13 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
     /// The round's shadow rays: the area-light samples queued for lanes
     /// finished first, then every entry that holds a sample traced
     /// (`occluded` answers for each entry, and is set for those without).
-    /// `prepared`: every entry was reserved for the lanes, which prepare
-    /// its ray for the flat intersector too.
+    /// `reserved_only`: every entry was reserved for the lanes, which then
+    /// prepare the rays for the flat intersector where it traces them.
     #[allow(clippy::too_many_arguments)]
     fn trace_shadows(
         &self,
         coherent: bool,
-        prepared: bool,
+        reserved_only: bool,
         shadows: &mut ShadowQueue,
         occluded: &mut Vec<bool>,
         traced: &mut Vec<(Ray, f32)>,
@@ -460,8 +460,15 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         stats: &mut RenderStats,
     ) {
         let accel = self.intersector();
+        let flat = match &self.scene.accel {
+            Accel::Flat(f) if !self.one_at_a_time && !coherent => Some(f),
+            _ => None,
+        };
         #[cfg(target_arch = "x86_64")]
         let reserved = !shadows.pending.is_empty();
+        // The flat intersector traces the reserved entries (below), from
+        // rays the lanes prepare if every entry is one.
+        let prepare = reserved_only && flat.is_some() && self.scene.lights.shadows;
         #[cfg(target_arch = "x86_64")]
         if reserved {
             // Safety: `lanes` is set only where the CPU has AVX2.
@@ -472,7 +479,7 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
                     &mut shadows.rays,
                     &mut shadows.contrib,
                     &mut shadows.live,
-                    &mut shadows.prepared,
+                    prepare.then_some(&mut shadows.prepared),
                 )
             };
         }
@@ -480,23 +487,21 @@ impl<'s, 'a, V: Variant> PathTracer<'s, 'a, V> {
         let reserved = false;
         occluded.clear();
         occluded.resize(shadows.len(), false);
-        let flat = match &self.scene.accel {
-            Accel::Flat(f) if !self.one_at_a_time && !coherent => Some(f),
-            _ => None,
-        };
         if let Some(f) = flat.filter(|_| reserved && self.scene.lights.shadows) {
             // The flat intersector skips the entries without a sample
             // itself (no copy of the others).
-            stats.shadow_rays += if prepared {
-                #[cfg(target_arch = "x86_64")]
-                let traced =
-                    f.blocked_prepared(&shadows.prepared, &shadows.rays, &shadows.live, occluded);
-                #[cfg(not(target_arch = "x86_64"))]
-                let traced = f.blocked(&shadows.rays, &shadows.live, occluded);
-                traced
+            #[cfg(target_arch = "x86_64")]
+            let traced = if prepare {
+                f.blocked_prepared(&shadows.prepared, &shadows.rays, &shadows.live, occluded)
             } else {
                 f.blocked(&shadows.rays, &shadows.live, occluded)
-            } as u64;
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            let traced = {
+                let _ = prepare;
+                f.blocked(&shadows.rays, &shadows.live, occluded)
+            };
+            stats.shadow_rays += traced as u64;
         } else if !reserved {
             // Without `shadows` nothing can cast one: every sample counts.
             if self.scene.lights.shadows {
@@ -662,9 +667,9 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
         let spp = self.config.spp;
         let width = s.camera.width() as u64;
         let seed = self.seed;
-        // Samples in pixel order (row by row), then sample order: (x, y,
-        // index in the tile, the pixel's stream key, offset, k), with the
-        // pixel's R2 rotation `offset`.
+        // Samples in pixel order (row by row), then sample order: the
+        // camera sample (with the pixel's R2 rotation), the pixel's index
+        // in the tile and its stream key.
         let w = xs.len();
         let mut jobs = ys
             .clone()
@@ -678,31 +683,28 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
                     ((key >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32),
                 ];
                 let stream = Rng::pixel_key(seed, pixel);
-                (0..spp).map(move |k| (x, y, i, stream, offset, k))
+                (0..spp).map(move |k| (CameraSample { x, y, offset, k }, i, stream))
             })
             .peekable();
         let mut sums: Vec<Vec3> = vec![Vec3::ZERO; w * ys.len()];
-        let mut batch = Vec::with_capacity(WAVEFRONT);
         let mut samples = Vec::with_capacity(WAVEFRONT);
+        // Each sample's pixel (index in the tile) and stream key.
+        let mut owners: Vec<(usize, u64)> = Vec::with_capacity(WAVEFRONT);
         let mut rays = Vec::with_capacity(WAVEFRONT);
         while jobs.peek().is_some() {
             scratch.paths.clear();
-            let mut owners = Vec::with_capacity(WAVEFRONT);
-            batch.clear();
-            batch.extend(jobs.by_ref().take(WAVEFRONT));
             samples.clear();
-            samples.extend((batch.iter()).map(|&(x, y, _, _, offset, k)| CameraSample {
-                x,
-                y,
-                offset,
-                k,
-            }));
+            owners.clear();
+            for (sample, i, stream) in jobs.by_ref().take(WAVEFRONT) {
+                samples.push(sample);
+                owners.push((i, stream));
+            }
             s.camera.rays(&samples, self.config.jitter, &mut rays);
-            for (&(_, _, i, stream, _, k), &ray) in batch.iter().zip(&rays) {
+            for ((sample, &(_, stream)), &ray) in samples.iter().zip(&owners).zip(&rays) {
                 stats.camera_rays += 1;
                 scratch.paths.push(Path {
                     ray,
-                    rng: Rng::for_pixel_sample(stream, k),
+                    rng: Rng::for_pixel_sample(stream, sample.k),
                     beta: Vec3::ONE,
                     l: Vec3::ZERO,
                     prev_pdf: None,
@@ -713,10 +715,9 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
                     pending_albedo: Vec3::ZERO,
                     pending_at: Vec3::ZERO,
                 });
-                owners.push(i);
             }
             self.trace_paths(scratch, stats);
-            for (p, &o) in scratch.paths.iter().zip(&owners) {
+            for (p, &(o, _)) in scratch.paths.iter().zip(&owners) {
                 if p.l.is_finite() {
                     sums[o] += p.l;
                 } else {

@@ -163,7 +163,7 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                 shadows,
                 next,
                 next_queries,
-                next_prepared,
+                flat.is_some().then_some(&mut *next_prepared),
                 light_u,
                 stats,
             );
@@ -207,7 +207,7 @@ impl<V: Variant> PathTracer<'_, '_, V> {
         shadows: &mut ShadowQueue,
         next: &mut Vec<u32>,
         next_queries: &mut Vec<(Ray, f32)>,
-        next_prepared: &mut Vec<(Option<LaneRay>, f32)>,
+        mut next_prepared: Option<&mut Vec<(Option<LaneRay>, f32)>>,
         light_u: &mut Vec<[f32; 3]>,
         stats: &mut RenderStats,
     ) {
@@ -306,8 +306,15 @@ impl<V: Variant> PathTracer<'_, '_, V> {
             let side = _mm256_blendv_ps(_mm256_set1_ps(-1.0), _mm256_set1_ps(1.0), front);
             let ng = ng_front.scale(side);
             let (o, wi, pdf, ok) = diffuse_rays(pt, p_err, ng, ng, load8(&g.u[0]), load8(&g.u[1]));
-            // The new rays prepared for the flat intersector.
-            let sheared = shear8(o, wi);
+            // The new rays prepared for the flat intersector, if it traces
+            // them.
+            // (Not `Option::map`: a closure is compiled without the target
+            // features wherever it is not inlined.)
+            let sheared = if next_prepared.is_some() {
+                Some(shear8(o, wi))
+            } else {
+                None
+            };
             // advance: the throughput, Russian roulette.
             let beta = V3::load(&g.beta).mul(V3::load(&g.albedo));
             let finite = beta.finite();
@@ -403,7 +410,9 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                 stats.bounce_rays += 1;
                 next.push(i);
                 next_queries.push((Ray::new(at3(&o), at3(&wi)), f32::INFINITY));
-                next_prepared.push((sheared.lane(j), f32::INFINITY));
+                if let (Some(np), Some(s)) = (next_prepared.as_deref_mut(), &sheared) {
+                    np.push((s.lane(j), f32::INFINITY));
+                }
             }
         }
     }
