@@ -60,17 +60,49 @@ struct Block {
     live: u32,
 }
 
-/// What a block's lanes found where the scalar test hits lane `l`'s
-/// triangle (bit `l` of the mask [`x86::test`] returns): `t[l]` and
-/// barycentrics `b[.][l]`, and the scaled `t` and determinant the range
-/// test compared (for a smaller limit: [`accepts_at`]).
+/// What a block's lanes computed for the lanes still candidates (bit `l`
+/// of the mask [`x86::test`] returns), for the caller to finish one lane
+/// at a time: the scaled `t` and determinant the range tests compared
+/// (for a smaller limit: [`accepts_at`]), the edge functions (the
+/// barycentrics before the division), the lanes whose triangle is wholly
+/// ahead of the ray's origin, and for the others the conservative bound
+/// on `t` but for its factor `|1 / det|` (written only where some
+/// candidate needs it).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 struct Lanes {
-    t: [f32; W],
-    b: [[f32; W]; 3],
+    bound: [f32; W],
+    e: [[f32; W]; 3],
     ts: [f32; W],
     det: [f32; W],
+    ahead: u32,
+}
+
+/// The scalar test's last steps for a candidate lane `l` of `*ln` at
+/// `limit`: the division, `t` finite and within the limit, and the
+/// straddle bound; the hit if it passes.
+///
+/// # Safety
+/// `ln` must hold lane `l` as [`x86::test`] wrote it for a candidate
+/// (read through the pointer: the other lanes' `bound` may be
+/// uninitialised).
+#[inline(always)]
+unsafe fn finish_lane(ln: *const Lanes, l: usize, limit: f32) -> Option<TriHit> {
+    let inv_det = 1.0 / (*ln).det[l];
+    let t = (*ln).ts[l] * inv_det;
+    // The scalar test's `!t.is_finite() || t > t_max`.
+    if !t.is_finite() || limit < t {
+        return None;
+    }
+    // `bound` holds the straddle bound where the lane is not ahead.
+    if (*ln).ahead >> l & 1 == 0 && !((*ln).bound[l] * inv_det.abs() < t) {
+        return None;
+    }
+    let e = &(*ln).e;
+    Some(TriHit {
+        t,
+        b: [e[0][l] * inv_det, e[1][l] * inv_det, e[2][l] * inv_det],
+    })
 }
 
 /// Whether the scalar test, having hit a triangle at `t` (scaled `t`
@@ -200,20 +232,19 @@ impl<'a> FlatIntersector<'a> {
                 let l = m.trailing_zeros() as usize;
                 m &= m - 1;
                 let i = k * W + l;
-                // Safety: `test` wrote lane `l` of every field, its bit
+                // Safety: `test` wrote lane `l` of a candidate, its bit
                 // being set in `mask`.
-                let ln = unsafe { &*lanes };
-                let t = ln.t[l];
+                let Some(h) = (unsafe { finish_lane(lanes, l, t_max) }) else {
+                    continue;
+                };
                 // The limit may have shrunk since the lanes were tested:
                 // the scalar test at the new one computes the same values
                 // and decides by its range tests alone.
-                if limit != t_max && !accepts_at(limit, t, ln.ts[l], ln.det[l]) {
+                // Safety: as for `finish_lane`.
+                let (ts, det) = unsafe { ((*lanes).ts[l], (*lanes).det[l]) };
+                if limit != t_max && !accepts_at(limit, h.t, ts, det) {
                     continue;
                 }
-                let h = TriHit {
-                    t,
-                    b: [ln.b[0][l], ln.b[1][l], ln.b[2][l]],
-                };
                 if keep_closest(self.order, &mut best, h, i as u32) {
                     limit = h.t;
                 }
@@ -624,73 +655,41 @@ mod x86 {
         let neg_det = lt(det, zero) & (le(zero, ts) | lt(ts, loose));
         let pos_det = lt(zero, det) & (le(ts, zero) | lt(loose, ts));
         let early = mixed_or_flat | neg_det | pos_det;
-        if !EARLY {
-            // Closest hits: every lane at once, whether or not any is left
-            // (a branch on that cost more than the division it skips).
-            let inv_det = _mm512_div_ps(_mm512_set1_ps(1.0), det);
-            let t = _mm512_mul_ps(ts, inv_det);
-            // `!t.is_finite() || t > t_max`: |t| < inf fails for NaN too.
-            let abs = _mm512_abs_ps(t);
-            let finite = lt(abs, _mm512_set1_ps(f32::INFINITY));
-            let reject = early | !finite | lt(lim, t);
-            let ahead = lt(zero, zs[0]) & lt(zero, zs[1]) & lt(zero, zs[2]);
-            _mm512_store_ps(addr_of_mut!((*out).t).cast::<f32>(), t);
-            _mm512_store_ps(addr_of_mut!((*out).ts).cast::<f32>(), ts);
-            _mm512_store_ps(addr_of_mut!((*out).det).cast::<f32>(), det);
-            for (i, e) in e.iter().enumerate() {
-                _mm512_store_ps(
-                    addr_of_mut!((*out).b[i]).cast::<f32>(),
-                    _mm512_mul_ps(*e, inv_det),
-                );
-            }
-            let pass = !(reject as u32) & b.live;
-            let ahead = ahead as u32;
-            // The conservative `t > 0` bound of a triangle that straddles
-            // the origin (pbrt-v4 §6.8.7, as the scalar test computes it),
-            // for the lanes that need it.
-            let clear = if pass & !ahead == 0 {
-                0
-            } else {
-                let partial = straddle_bound(&x, &y, &z, &zs, &e);
-                let delta_t = _mm512_mul_ps(partial, _mm512_abs_ps(inv_det));
-                lt(delta_t, t) as u32
-            };
-            return pass & (ahead | clear);
-        }
         let candidates = !(early as u32) & b.live;
-        if candidates == 0 {
+        if EARLY && candidates == 0 {
             // No lane is left for `t`: the rest is skipped (most blocks of
             // a shadow ray end here).
             return 0;
         }
-        // Any hit: the few lanes left finish one at a time, up to the
-        // first hit: the division and the range tests after it in the
-        // scalar test's operations (one lane's division is the same
-        // correctly rounded quotient), instead of a 16-lane division.
-        let mut lane = MaybeUninit::<Lanes>::uninit();
-        let ln = lane.as_mut_ptr();
-        _mm512_store_ps(addr_of_mut!((*ln).ts).cast::<f32>(), ts);
-        _mm512_store_ps(addr_of_mut!((*ln).det).cast::<f32>(), det);
+        // The few lanes left finish one at a time ([`finish_lane`]: the
+        // division and the tests after it in the scalar test's
+        // operations; one lane's division is the same correctly rounded
+        // quotient), instead of a 16-lane division: closest hits in the
+        // caller, any hit here up to the first.
+        _mm512_store_ps(addr_of_mut!((*out).ts).cast::<f32>(), ts);
+        _mm512_store_ps(addr_of_mut!((*out).det).cast::<f32>(), det);
+        if !EARLY {
+            for (i, e) in e.iter().enumerate() {
+                _mm512_store_ps(addr_of_mut!((*out).e[i]).cast::<f32>(), *e);
+            }
+        }
         let ahead = (lt(zero, zs[0]) & lt(zero, zs[1]) & lt(zero, zs[2])) as u32;
         // The conservative `t > 0` bound of a triangle that straddles the
         // origin, for the lanes that need it: all of it but |1 / det|.
         if candidates & !ahead != 0 {
             let partial = straddle_bound(&x, &y, &z, &zs, &e);
-            _mm512_store_ps(addr_of_mut!((*ln).t).cast::<f32>(), partial);
+            _mm512_store_ps(addr_of_mut!((*out).bound).cast::<f32>(), partial);
+        }
+        (*out).ahead = ahead;
+        if !EARLY {
+            return candidates;
         }
         let mut m = candidates;
         while m != 0 {
             let l = m.trailing_zeros() as usize;
             m &= m - 1;
-            let inv_det = 1.0 / (*ln).det[l];
-            let t = (*ln).ts[l] * inv_det;
-            // The scalar test's `!t.is_finite() || t > t_max`.
-            if !t.is_finite() || limit < t {
-                continue;
-            }
-            // Safety: `t` holds the bound where `candidates & !ahead` is
-            // set (written above).
-            if ahead >> l & 1 != 0 || (*ln).t[l] * inv_det.abs() < t {
+            // Safety: `out` holds lane `l` of a candidate (written above).
+            if finish_lane(&*out, l, limit).is_some() {
                 return 1 << l;
             }
         }
