@@ -95,7 +95,8 @@ unsafe fn finish_lane(ln: *const Lanes, l: usize, limit: f32) -> Option<TriHit> 
         return None;
     }
     // `bound` holds the straddle bound where the lane is not ahead.
-    if (*ln).ahead >> l & 1 == 0 && !((*ln).bound[l] * inv_det.abs() < t) {
+    let ahead = (*ln).ahead >> l & 1 != 0;
+    if !(ahead || (*ln).bound[l] * inv_det.abs() < t) {
         return None;
     }
     let e = &(*ln).e;
