@@ -1152,6 +1152,7 @@ fn any_batch<B: ChildBoxes, N: WideNode>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::triangle::is_degenerate;
     use crate::sampling::Rng;
     use crate::testutil::{build_bvh, SceneBuilder};
     use formats::{AlignedBuf, Blob, BlobWriter, BvhNode, SectionKind, BVH4_EMPTY};
@@ -1284,12 +1285,27 @@ mod tests {
                     bundles.push((Ray::new(o, r.d + Vec3::new(-e, e * 0.3, e)), t));
                 }
             }
+            // And rays that start on a triangle (as spawned rays do, but
+            // not offset): that triangle straddles the origin, so the
+            // conservative bound on `t` decides it, in packets too.
+            let mut spawned = Vec::new();
+            for (k, (tri, &(r, t))) in tris.iter().zip(rays).enumerate().take(60) {
+                let [a, b, c] = tri.v.map(Vec3::from_array);
+                let w = [0.2 + 0.01 * (k % 7) as f32, 0.3, 0.0];
+                let w = [w[0], w[1], 1.0 - w[0] - w[1]];
+                let o = a * w[0] + b * w[1] + c * w[2];
+                for d in [r.d, -r.d, (b - a).cross(c - a) + 0.1 * r.d] {
+                    spawned.push((Ray::new(o, d), t));
+                    spawned.push((Ray::new(o, d), f32::INFINITY));
+                }
+            }
             for rays in [
                 &batch[..],
                 &unbounded[..],
                 &batch[..3],
                 &batch[..0],
                 &bundles[..],
+                &spawned[..],
             ] {
                 let mut closest = vec![None; rays.len()];
                 let mut any = vec![false; rays.len()];
@@ -1355,6 +1371,58 @@ mod tests {
                 n < 100 || hits > 100,
                 "only {hits} hits: the test is too weak"
             );
+        }
+    }
+
+    /// Rays aimed at degenerate triangles (collinear vertices, where
+    /// rounding can leave a determinant that is not 0) and limits exactly
+    /// at a hit's `t` and one ulp below it (where the loosened range test
+    /// passes and only the exact test on `t` rejects): every intersector,
+    /// packets included, agrees with the linear test.
+    #[test]
+    fn degenerate_triangles_and_limits_at_a_hit_agree() {
+        let mut rng = Rng::new(5, 6);
+        let mut soup = random_soup(&mut rng, 200);
+        for (k, t) in soup.iter_mut().enumerate().filter(|(k, _)| k % 4 == 0) {
+            // On a grid of eighths, so that the midpoint is exact: three
+            // collinear vertices in `f32`, or two equal ones.
+            let [a, b, _] = t.v.map(|p| (Vec3::from_array(p) * 8.0).round() / 8.0);
+            let c = if k % 8 == 0 { (a + b) * 0.5 } else { a };
+            t.v = [a, b, c].map(|p| p.to_array());
+        }
+        let (tris, nodes) = build_bvh(&soup);
+        let lin = LinearIntersector {
+            triangles: &tris,
+            order: &[],
+        };
+        let mut rays = vec![];
+        for (k, t) in tris.iter().enumerate() {
+            let [a, b, c] = t.v.map(Vec3::from_array);
+            let o = v3(&mut rng) * 14.0 - 2.0;
+            let target = if is_degenerate(a, b, c) {
+                a.lerp(b, 0.6)
+            } else {
+                (a + b + c) / 3.0
+            };
+            let ray = Ray::new(o, target - o);
+            rays.push((ray, f32::INFINITY));
+            if let Some(h) = lin.closest_hit(&ray, f32::INFINITY) {
+                rays.push((ray, h.t));
+                rays.push((ray, f32::from_bits(h.t.to_bits() - 1)));
+            }
+            if k % 3 == 0 {
+                rays.push((Ray::new(o, target - o + 1e-7), 1.0));
+            }
+            if is_degenerate(a, b, c) {
+                for j in 0..40 {
+                    let o = v3(&mut rng) * 14.0 - 2.0;
+                    let target = a.lerp(b, j as f32 / 40.0 + 0.01);
+                    rays.push((Ray::new(o, target - o), f32::INFINITY));
+                }
+            }
+        }
+        for leaf in [1, 3] {
+            assert!(agree(&tris, &merge_leaves(&nodes, leaf), &rays) > 100);
         }
     }
 

@@ -32,7 +32,7 @@
 
 use super::accel::{keep_closest, Hit, Intersector, LinearIntersector};
 use super::bvh4::Bvh8QIntersector;
-use super::triangle::{is_degenerate, ShearedRay, TriHit, LOOSEN};
+use super::triangle::{finish_hit, is_degenerate, ShearedRay, TriHit, LOOSEN};
 use super::Ray;
 use formats::{TriInfo, Triangle};
 use glam::Vec3;
@@ -78,9 +78,8 @@ struct Lanes {
     ahead: u32,
 }
 
-/// The scalar test's last steps for a candidate lane `l` of `*ln` at
-/// `limit`: the division, `t` finite and within the limit, and the
-/// straddle bound; the hit if it passes.
+/// The scalar test's last steps ([`finish_hit`]) for a candidate lane `l`
+/// of `*ln` at `limit`: the hit if it passes.
 ///
 /// # Safety
 /// `ln` must hold lane `l` as [`x86::test`] wrote it for a candidate
@@ -88,22 +87,17 @@ struct Lanes {
 /// uninitialised).
 #[inline(always)]
 unsafe fn finish_lane(ln: *const Lanes, l: usize, limit: f32) -> Option<TriHit> {
-    let inv_det = 1.0 / (*ln).det[l];
-    let t = (*ln).ts[l] * inv_det;
-    // The scalar test's `!t.is_finite() || t > t_max`.
-    if !t.is_finite() || limit < t {
-        return None;
-    }
-    // `bound` holds the straddle bound where the lane is not ahead.
-    let ahead = (*ln).ahead >> l & 1 != 0;
-    if !(ahead || (*ln).bound[l] * inv_det.abs() < t) {
-        return None;
-    }
     let e = &(*ln).e;
-    Some(TriHit {
-        t,
-        b: [e[0][l] * inv_det, e[1][l] * inv_det, e[2][l] * inv_det],
-    })
+    let ahead = (*ln).ahead >> l & 1 != 0;
+    // `bound` holds the straddle bound where the lane is not ahead.
+    finish_hit(
+        (*ln).ts[l],
+        (*ln).det[l],
+        [e[0][l], e[1][l], e[2][l]],
+        limit,
+        ahead,
+        || (*ln).bound[l],
+    )
 }
 
 /// Whether the scalar test, having hit a triangle at `t` (scaled `t`

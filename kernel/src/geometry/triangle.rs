@@ -212,47 +212,79 @@ pub fn intersect_sheared(
     if det > 0.0 && (t_scaled <= 0.0 || t_scaled > loose) {
         return None;
     }
-    let inv_det = 1.0 / det;
-    let b = [e0 * inv_det, e1 * inv_det, e2 * inv_det];
-    let t = t_scaled * inv_det;
-    if !t.is_finite() || t > t_max {
-        return None;
-    }
     // When every vertex lies strictly ahead of the origin along the ray's
     // dominant axis, so does every point of the triangle, and t > 0 holds
     // exactly: the signs of `p - o` (a rounded difference) and of its
     // product with `sz` are exact, and t is a convex combination of the
-    // three. pbrt-v4's bound below is then not needed; it bounds the error
-    // by |z| instead of the spread of z, so for rays that meet a small
-    // triangle far away at a grazing angle it exceeds t and would reject a
-    // clear hit (rays at 1e-5 rad missed a floor they were aimed at).
-    if p0t.z > 0.0 && p1t.z > 0.0 && p2t.z > 0.0 {
-        return Some(TriHit { t, b });
+    // three. pbrt-v4's bound (`straddle_bound`) is then not needed; it
+    // bounds the error by |z| instead of the spread of z, so for rays that
+    // meet a small triangle far away at a grazing angle it exceeds t and
+    // would reject a clear hit (rays at 1e-5 rad missed a floor they were
+    // aimed at).
+    let ahead = p0t.z > 0.0 && p1t.z > 0.0 && p2t.z > 0.0;
+    let bound = || {
+        let x = Vec3::new(p0t.x, p1t.x, p2t.x).abs().max_element();
+        let y = Vec3::new(p0t.y, p1t.y, p2t.y).abs().max_element();
+        let zs = Vec3::new(p0t.z, p1t.z, p2t.z).abs().max_element();
+        let e = Vec3::new(e0, e1, e2).abs().max_element();
+        straddle_bound(x, y, max_z_world, zs, e)
+    };
+    finish_hit(t_scaled, det, [e0, e1, e2], t_max, ahead, bound)
+}
+
+/// The watertight test's last steps, once the ray has passed the edge
+/// functions' signs and the range of the scaled `t` (`ts`) against the
+/// determinant `det`: `t` from `1 / det`, finite and at most `limit`, and
+/// for a triangle not wholly `ahead` of the origin, `t` above the
+/// conservative bound `bound() |1 / det|` ([`straddle_bound`]); then the
+/// barycentrics from the edge functions `e`. The SIMD intersectors compute
+/// the first steps in lanes and finish each lane that passes with this, so
+/// every intersector takes the same steps (and gives the same bits).
+#[inline(always)]
+pub(crate) fn finish_hit(
+    ts: f32,
+    det: f32,
+    e: [f32; 3],
+    limit: f32,
+    ahead: bool,
+    bound: impl FnOnce() -> f32,
+) -> Option<TriHit> {
+    let inv_det = 1.0 / det;
+    let t = ts * inv_det;
+    if !t.is_finite() || t > limit {
+        return None;
     }
     // Otherwise (the triangle straddles the origin: a spawned ray near its
     // own surface) make sure t is conservatively greater than zero (pbrt-v4
     // §6.8.7).
-    let max_zt = Vec3::new(p0t.z, p1t.z, p2t.z).abs().max_element();
-    let delta_z = gamma(3) * max_zt;
-    let max_xt = Vec3::new(p0t.x, p1t.x, p2t.x).abs().max_element();
-    let max_yt = Vec3::new(p0t.y, p1t.y, p2t.y).abs().max_element();
-    // The shear `x + sx z` errs by about |sx z| <= |z| (|sx| <= 1), with z
-    // in world units like x. pbrt-v4 adds |z| after the scaling by 1/d_z,
-    // in units of t: the same for |d_z| = 1, but for unnormalised rays
-    // (shadow rays, rays to a target) it makes the bound 1/|d_z| times too
-    // large or too small. Too large rejected real hits of short rays
-    // (shadow rays at scale 1e-4 passed through walls: light leaks); too
-    // small under-counts the error of long ones.
-    let delta_x = gamma(5) * (max_xt + max_z_world);
-    let delta_y = gamma(5) * (max_yt + max_z_world);
-    let delta_e = 2.0 * (gamma(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
-    let max_e = Vec3::new(e0, e1, e2).abs().max_element();
-    let delta_t =
-        3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
-    if t <= delta_t {
+    if !ahead && t <= bound() * inv_det.abs() {
         return None;
     }
-    Some(TriHit { t, b })
+    Some(TriHit {
+        t,
+        b: e.map(|e| e * inv_det),
+    })
+}
+
+/// pbrt-v4's bound on the error of `t` (§6.8.7) but for the factor
+/// `|1 / det|`, from the largest magnitudes of the sheared `x`, `y`, of
+/// `z` before (`z_world`) and after (`zs`) its scaling by `1 / d_z`, and
+/// of the edge functions `e`.
+///
+/// The shear `x + sx z` errs by about |sx z| <= |z| (|sx| <= 1), with z
+/// in world units like x. pbrt-v4 adds |z| after the scaling by 1/d_z,
+/// in units of t: the same for |d_z| = 1, but for unnormalised rays
+/// (shadow rays, rays to a target) it makes the bound 1/|d_z| times too
+/// large or too small. Too large rejected real hits of short rays
+/// (shadow rays at scale 1e-4 passed through walls: light leaks); too
+/// small under-counts the error of long ones.
+#[inline(always)]
+pub(crate) fn straddle_bound(x: f32, y: f32, z_world: f32, zs: f32, e: f32) -> f32 {
+    let delta_z = gamma(3) * zs;
+    let delta_x = gamma(5) * (x + z_world);
+    let delta_y = gamma(5) * (y + z_world);
+    let delta_e = 2.0 * (gamma(2) * x * y + delta_y * x + delta_x * y);
+    3.0 * (gamma(3) * e * zs + delta_e * zs + delta_z * e)
 }
 
 /// Whether the watertight test never hits the triangle `(p0, p1, p2)`

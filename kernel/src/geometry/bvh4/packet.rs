@@ -9,8 +9,11 @@
 //! functions, their signs, the determinant and the range of the
 //! scaled `t`) with the same operations in the same order, so it rejects
 //! exactly what the scalar test rejects at those steps and nothing else;
-//! the few lanes that pass (almost always real hits) are then tested by
-//! the scalar [`intersect_sheared`](crate::geometry::intersect_sheared), which decides. The answers are those
+//! the few lanes that pass (almost always real hits) then finish one at a
+//! time from the lanes' values with the scalar test's own last steps
+//! ([`finish_hit`]: the division, the range of `t`, the straddle bound;
+//! the whole scalar test again for them cost the Cornell box's render
+//! 4%), after the triangle's area check. The answers are those
 //! of single queries: a closest hit is the smallest `(t, order)` over all
 //! triangles whatever the visiting order, and the box tests are the
 //! scalar ones (same planes, same arithmetic, same NaN rule) in lanes.
@@ -25,11 +28,14 @@
 
 use super::{Hit, Ray, ShearedRay, TriHit, Triangle, Wide4Intersector, WideNode, FAR_SCALE};
 use super::{LOOSE, STACK};
-use crate::geometry::accel::{intersect_record, keep_closest};
-use crate::geometry::triangle::{EDGE_ABS, EDGE_REL, LOOSEN};
+use crate::geometry::accel::keep_closest;
+use crate::geometry::gamma;
+use crate::geometry::triangle::{finish_hit, is_degenerate, EDGE_ABS, EDGE_REL, LOOSEN};
 use crate::simd8::{abs, high, le, load8, low, lt};
 use glam::Vec3;
 use std::arch::x86_64::*;
+use std::mem::MaybeUninit;
+use std::ptr::addr_of_mut;
 
 /// Rays per packet: one per 32-bit lane of an AVX register.
 const W: usize = 8;
@@ -48,7 +54,6 @@ struct Lanes {
     sx: __m256,
     sy: __m256,
     sz: __m256,
-    sheared: [ShearedRay; W],
     rays: [Ray; W],
     t_max: [f32; W],
     /// Lanes that hold a ray to trace.
@@ -136,7 +141,6 @@ impl Lanes {
             sx: load8(&parts.map(|p| p.1)),
             sy: load8(&parts.map(|p| p.2)),
             sz: load8(&parts.map(|p| p.3)),
-            sheared,
             rays: lane_rays,
             t_max,
             active,
@@ -169,9 +173,10 @@ impl Lanes {
 
     /// The lanes the watertight test of `tri` may accept with their
     /// limits `limit`: it rejects every other lane at its edge-function or
-    /// range steps (see the module docs).
+    /// range steps (see the module docs). Where there is one, what its
+    /// last steps read goes to `*out` (which may be uninitialised).
     #[inline(always)]
-    unsafe fn candidates(&self, tri: &Triangle, limit: __m256) -> u32 {
+    unsafe fn candidates(&self, tri: &Triangle, limit: __m256, out: *mut Found) -> u32 {
         let zero = _mm256_setzero_ps();
         // Translate, permute, shear: (x, y, z) per vertex.
         let mut x = [zero; 3];
@@ -218,7 +223,27 @@ impl Lanes {
         let neg_det = _mm256_and_ps(lt(det, zero), _mm256_or_ps(le(zero, ts), lt(ts, loose)));
         let pos_det = _mm256_and_ps(lt(zero, det), _mm256_or_ps(le(ts, zero), lt(loose, ts)));
         let reject = _mm256_or_ps(mixed_or_flat, _mm256_or_ps(neg_det, pos_det));
-        !(_mm256_movemask_ps(reject) as u32) & ALL
+        let candidates = !(_mm256_movemask_ps(reject) as u32) & ALL;
+        if candidates == 0 {
+            return 0;
+        }
+        // What the scalar test's last steps read (`Found`).
+        _mm256_storeu_ps(addr_of_mut!((*out).ts).cast::<f32>(), ts);
+        _mm256_storeu_ps(addr_of_mut!((*out).det).cast::<f32>(), det);
+        for (i, e) in e.iter().enumerate() {
+            _mm256_storeu_ps(addr_of_mut!((*out).e[i]).cast::<f32>(), *e);
+        }
+        let ahead = _mm256_and_ps(
+            _mm256_and_ps(lt(zero, zs[0]), lt(zero, zs[1])),
+            lt(zero, zs[2]),
+        );
+        let ahead = _mm256_movemask_ps(ahead) as u32;
+        if candidates & !ahead != 0 {
+            let bound = straddle_bound(&x, &y, &z, &zs, &e);
+            _mm256_storeu_ps(addr_of_mut!((*out).bound).cast::<f32>(), bound);
+        }
+        (*out).ahead = ahead;
+        candidates
     }
 }
 
@@ -243,16 +268,92 @@ trait Query {
     fn out(&self, lane: usize) -> Self::Out;
 }
 
+/// What [`Lanes::candidates`] computed for the candidate lanes, for
+/// [`finish_hit`] to finish one lane at a time: the scaled `t`, the
+/// determinant, the edge functions, the lanes whose triangle is wholly
+/// ahead of the origin, and for the others the straddle bound but for its
+/// factor `|1 / det|` (written only where a candidate needs it).
+struct Found {
+    ts: [f32; W],
+    det: [f32; W],
+    e: [[f32; W]; 3],
+    ahead: u32,
+    bound: [f32; W],
+}
+
+/// pbrt-v4's straddle bound in lanes: [`straddle_bound`](crate::geometry::triangle::straddle_bound)
+/// from the lanes' sheared `x`, `y`, unscaled `z`, scaled `zs` and edge
+/// functions `e`, with the scalar operations in the same order.
+#[inline(always)]
+unsafe fn straddle_bound(
+    x: &[__m256; 3],
+    y: &[__m256; 3],
+    z: &[__m256; 3],
+    zs: &[__m256; 3],
+    e: &[__m256; 3],
+) -> __m256 {
+    // (Functions, not closures: a closure is compiled without the
+    // caller's target features wherever it is not inlined.)
+    let (mx, my, mzw, mzs, me) = (max3(x), max3(y), max3(z), max3(zs), max3(e));
+    let c = _mm256_set1_ps;
+    let (add, mul) = (_mm256_add_ps, _mm256_mul_ps);
+    let delta_z = mul(c(gamma(3)), mzs);
+    let delta_x = mul(c(gamma(5)), add(mx, mzw));
+    let delta_y = mul(c(gamma(5)), add(my, mzw));
+    let delta_e = mul(
+        c(2.0),
+        add(
+            add(mul(mul(c(gamma(2)), mx), my), mul(delta_y, mx)),
+            mul(delta_x, my),
+        ),
+    );
+    mul(
+        c(3.0),
+        add(
+            add(mul(mul(c(gamma(3)), me), mzs), mul(delta_e, mzs)),
+            mul(delta_z, me),
+        ),
+    )
+}
+
+/// The largest magnitude of three lanes' values.
+#[inline(always)]
+unsafe fn max3(v: &[__m256; 3]) -> __m256 {
+    _mm256_max_ps(_mm256_max_ps(abs(v[0]), abs(v[1])), abs(v[2]))
+}
+
 /// Tests `tri` (blob index `i`) for the lanes `m` of `q`; returns the
-/// lanes that have their answer.
+/// lanes that have their answer. The lanes that pass the test's first
+/// steps finish one at a time ([`finish_hit`]; a triangle with no area is
+/// never hit).
 #[inline(always)]
 unsafe fn leaf<Q: Query>(q: &mut Q, lanes: &Lanes, tri: &Triangle, i: u32, m: u32) -> u32 {
-    let mut c = lanes.candidates(tri, load8(q.limit())) & m;
+    let mut found = MaybeUninit::<Found>::uninit();
+    let f = found.as_mut_ptr();
+    let mut c = lanes.candidates(tri, load8(q.limit()), f) & m;
+    if c == 0 {
+        return 0;
+    }
+    let [p0, p1, p2] = tri.v.map(Vec3::from_array);
+    if is_degenerate(p0, p1, p2) {
+        return 0;
+    }
     let mut done = 0;
     while c != 0 {
         let l = c.trailing_zeros() as usize;
         c &= c - 1;
-        if let Some(h) = intersect_record(&lanes.sheared[l], q.limit()[l], tri) {
+        // Safety: `candidates` wrote lane `l` of every field it reads
+        // (`bound` where the lane is not ahead), its bit being set.
+        let e = &(*f).e;
+        let h = finish_hit(
+            (*f).ts[l],
+            (*f).det[l],
+            [e[0][l], e[1][l], e[2][l]],
+            q.limit()[l],
+            (*f).ahead >> l & 1 != 0,
+            || (*f).bound[l],
+        );
+        if let Some(h) = h {
             done |= (q.hit(l, h, i) as u32) << l;
         }
     }
