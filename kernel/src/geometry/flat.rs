@@ -216,7 +216,13 @@ impl<'a> FlatIntersector<'a> {
             // Safety: AVX-512 is available (the entry points are compiled
             // with it and called only when it is); `lanes` is valid for
             // writes.
-            *mask = unsafe { x86::test::<false>(&r, block, t_max, lanes.as_mut_ptr()) };
+            *mask = unsafe {
+                if t_max == f32::INFINITY {
+                    x86::test::<false, false>(&r, block, t_max, lanes.as_mut_ptr())
+                } else {
+                    x86::test::<false, true>(&r, block, t_max, lanes.as_mut_ptr())
+                }
+            };
         }
         let mut best: Option<Hit> = None;
         let mut limit = t_max;
@@ -266,7 +272,7 @@ impl<'a> FlatIntersector<'a> {
         // without the caller's target features wherever it is not inlined.
         for block in &self.blocks {
             // Safety: as in `closest`.
-            if unsafe { x86::test::<true>(&r, block, t_max, lanes.as_mut_ptr()) } != 0 {
+            if unsafe { x86::test::<true, true>(&r, block, t_max, lanes.as_mut_ptr()) } != 0 {
                 return true;
             }
         }
@@ -580,15 +586,17 @@ mod x86 {
         )
     }
 
-    /// The watertight test of a block's live lanes at `limit`: the mask of
-    /// the lanes hit, their `t` and `b` written to `*out` (which may be
-    /// uninitialised) when there is one. `EARLY` (any hit): the mask of
-    /// one lane hit at most, and nothing written.
+    /// The watertight test of a block's live lanes at `limit` up to the
+    /// range of the scaled `t`: the mask of the lanes still candidates,
+    /// with what the test's last steps ([`finish_lane`]) read of them
+    /// written to `*out` (which may be uninitialised). `EARLY` (any hit):
+    /// those last steps too, lane by lane up to the first hit, and the mask
+    /// of that lane (or 0). `BOUNDED` unless `limit` is infinite.
     ///
     /// # Safety
     /// The CPU must have AVX-512 F; `out` must be valid for writes.
     #[inline(always)]
-    pub(super) unsafe fn test<const EARLY: bool>(
+    pub(super) unsafe fn test<const EARLY: bool, const BOUNDED: bool>(
         r: &LaneRay,
         b: &Block,
         limit: f32,
@@ -645,10 +653,19 @@ mod x86 {
             zs[2],
             _mm512_fmadd_ps(e[1], zs[1], _mm512_mul_ps(e[0], zs[0])),
         );
-        let lim = _mm512_set1_ps(limit);
-        let loose = _mm512_mul_ps(_mm512_mul_ps(lim, det), _mm512_set1_ps(LOOSEN));
-        let neg_det = lt(det, zero) & (le(zero, ts) | lt(ts, loose));
-        let pos_det = lt(zero, det) & (le(ts, zero) | lt(loose, ts));
+        // The range of the scaled `t`. At an infinite limit (`!BOUNDED`:
+        // bounce rays) `loose` is an infinity or NaN and both of its
+        // comparisons are false, so they are left out.
+        let (neg_det, pos_det) = if BOUNDED {
+            let lim = _mm512_set1_ps(limit);
+            let loose = _mm512_mul_ps(_mm512_mul_ps(lim, det), _mm512_set1_ps(LOOSEN));
+            (
+                lt(det, zero) & (le(zero, ts) | lt(ts, loose)),
+                lt(zero, det) & (le(ts, zero) | lt(loose, ts)),
+            )
+        } else {
+            (lt(det, zero) & le(zero, ts), lt(zero, det) & le(ts, zero))
+        };
         let early = mixed_or_flat | neg_det | pos_det;
         let candidates = !(early as u32) & b.live;
         if EARLY && candidates == 0 {
