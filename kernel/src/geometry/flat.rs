@@ -5,16 +5,19 @@
 //! a sorted stack and a branch per child and per leaf, most of them
 //! unpredictable on incoherent rays (a bounce ray in a Cornell box: some
 //! 630 instructions for 4 nodes and 17 leaves). Here a ray meets the
-//! sixteen triangles of a block at once, without a branch: the whole
-//! watertight test [`intersect_sheared`](super::intersect_sheared) runs in lanes with the same
-//! operations in the same order (translation, permutation, shear, the edge
-//! functions with their filter and `f64` fallback, their signs, the determinant, the
-//! range of the scaled `t`, `t` and the barycentrics from `1 / det`, and
-//! the conservative `t > 0` bound of a triangle that straddles the ray's
-//! origin), so each lane's decision and hit are the scalar test's bit for
-//! bit. A triangle with no area is never hit; that does not depend on the
-//! ray, so its lane is switched off once, at construction. The
-//! permutation is the ray's, the same in every lane, so a block stores
+//! sixteen triangles of a block at once, without a branch: the
+//! watertight test [`intersect_sheared`](super::intersect_sheared) runs
+//! in lanes with the same operations in the same order (translation,
+//! permutation, shear, the edge functions with their filter and `f64`
+//! fallback, their signs, the determinant, the range of the scaled `t`,
+//! and for a triangle that straddles the ray's origin the conservative
+//! `t > 0` bound but for its factor `|1 / det|`); the one or two lanes
+//! left then finish one at a time with the scalar test's own last steps
+//! (`finish_hit`: `t` and the barycentrics from `1 / det`, the range of
+//! `t`, the bound), so each lane's decision and hit are the scalar test's
+//! bit for bit. A triangle with no area is never hit; that does not
+//! depend on the ray, so its lane is switched off once, at construction.
+//! The permutation is the ray's, the same in every lane, so a block stores
 //! each vertex coordinate as its own row and the ray picks the rows.
 //!
 //! The answers are [`LinearIntersector`]'s: triangles are considered in
@@ -680,10 +683,8 @@ mod x86 {
         // caller, any hit here up to the first.
         _mm512_store_ps(addr_of_mut!((*out).ts).cast::<f32>(), ts);
         _mm512_store_ps(addr_of_mut!((*out).det).cast::<f32>(), det);
-        if !EARLY {
-            for (i, e) in e.iter().enumerate() {
-                _mm512_store_ps(addr_of_mut!((*out).e[i]).cast::<f32>(), *e);
-            }
+        for (i, e) in e.iter().enumerate() {
+            _mm512_store_ps(addr_of_mut!((*out).e[i]).cast::<f32>(), *e);
         }
         let ahead = (lt(zero, zs[0]) & lt(zero, zs[1]) & lt(zero, zs[2])) as u32;
         // The conservative `t > 0` bound of a triangle that straddles the
