@@ -35,7 +35,7 @@
 
 use super::accel::{keep_closest, Hit, Intersector, LinearIntersector};
 use super::bvh4::Bvh8QIntersector;
-use super::triangle::{finish_hit, is_degenerate, ShearedRay, TriHit, LOOSEN};
+use super::triangle::{is_degenerate, Candidates, ShearedRay, LOOSEN};
 use super::Ray;
 use formats::{TriInfo, Triangle};
 use glam::Vec3;
@@ -63,45 +63,11 @@ struct Block {
     live: u32,
 }
 
-/// What a block's lanes computed for the lanes still candidates (bit `l`
-/// of the mask [`x86::test`] returns), for the caller to finish one lane
-/// at a time: the scaled `t` and determinant the range tests compared
-/// (for a smaller limit: [`accepts_at`]), the edge functions (the
-/// barycentrics before the division), the lanes whose triangle is wholly
-/// ahead of the ray's origin, and for the others the conservative bound
-/// on `t` but for its factor `|1 / det|` (written only where some
-/// candidate needs it).
-#[derive(Clone, Copy, Debug)]
-#[repr(C, align(64))]
-struct Lanes {
-    bound: [f32; W],
-    e: [[f32; W]; 3],
-    ts: [f32; W],
-    det: [f32; W],
-    ahead: u32,
-}
-
-/// The scalar test's last steps ([`finish_hit`]) for a candidate lane `l`
-/// of `*ln` at `limit`: the hit if it passes.
-///
-/// # Safety
-/// `ln` must hold lane `l` as [`x86::test`] wrote it for a candidate
-/// (read through the pointer: the other lanes' `bound` may be
-/// uninitialised).
-#[inline(always)]
-unsafe fn finish_lane(ln: *const Lanes, l: usize, limit: f32) -> Option<TriHit> {
-    let e = &(*ln).e;
-    let ahead = (*ln).ahead >> l & 1 != 0;
-    // `bound` holds the straddle bound where the lane is not ahead.
-    finish_hit(
-        (*ln).ts[l],
-        (*ln).det[l],
-        [e[0][l], e[1][l], e[2][l]],
-        limit,
-        ahead,
-        || (*ln).bound[l],
-    )
-}
+/// What a block's lanes computed for its candidates (bit `l` of the mask
+/// [`x86::test`] returns), for the caller to finish one lane at a time;
+/// the scaled `t` and the determinant are also what [`accepts_at`] reads
+/// for a smaller limit.
+type Lanes = Candidates<W>;
 
 /// Whether the scalar test, having hit a triangle at `t` (scaled `t`
 /// `ts`, determinant `det`) with some limit, hits it with the smaller
@@ -238,13 +204,13 @@ impl<'a> FlatIntersector<'a> {
                 let i = k * W + l;
                 // Safety: `test` wrote lane `l` of a candidate, its bit
                 // being set in `mask`.
-                let Some(h) = (unsafe { finish_lane(lanes, l, t_max) }) else {
+                let Some(h) = (unsafe { Lanes::finish(lanes, l, t_max) }) else {
                     continue;
                 };
                 // The limit may have shrunk since the lanes were tested:
                 // the scalar test at the new one computes the same values
                 // and decides by its range tests alone.
-                // Safety: as for `finish_lane`.
+                // Safety: as for `Lanes::finish`.
                 let (ts, det) = unsafe { ((*lanes).ts[l], (*lanes).det[l]) };
                 if limit != t_max && !accepts_at(limit, h.t, ts, det) {
                     continue;
@@ -591,7 +557,7 @@ mod x86 {
 
     /// The watertight test of a block's live lanes at `limit` up to the
     /// range of the scaled `t`: the mask of the lanes still candidates,
-    /// with what the test's last steps ([`finish_lane`]) read of them
+    /// with what the test's last steps ([`Candidates::finish`]) read of them
     /// written to `*out` (which may be uninitialised). `EARLY` (any hit):
     /// those last steps too, lane by lane up to the first hit, and the mask
     /// of that lane (or 0). `BOUNDED` unless `limit` is infinite.
@@ -676,7 +642,7 @@ mod x86 {
             // a shadow ray end here).
             return 0;
         }
-        // The few lanes left finish one at a time ([`finish_lane`]: the
+        // The few lanes left finish one at a time ([`Candidates::finish`]: the
         // division and the tests after it in the scalar test's
         // operations; one lane's division is the same correctly rounded
         // quotient), instead of a 16-lane division: closest hits in the
@@ -702,7 +668,7 @@ mod x86 {
             let l = m.trailing_zeros() as usize;
             m &= m - 1;
             // Safety: `out` holds lane `l` of a candidate (written above).
-            if finish_lane(&*out, l, limit).is_some() {
+            if Lanes::finish(out, l, limit).is_some() {
                 return 1 << l;
             }
         }

@@ -266,6 +266,46 @@ pub(crate) fn finish_hit(
     })
 }
 
+/// What the SIMD intersectors' lanes computed of the watertight test for
+/// `N` lanes (triangles of a flat block, or rays of a packet) up to the
+/// range of the scaled `t`, for the lanes still candidates to finish one
+/// at a time ([`Candidates::finish`]): the edge functions, the scaled `t`,
+/// the determinant, the straddle bound but for its factor `|1 / det|`
+/// (written only where some candidate is not `ahead`), and the lanes whose
+/// triangle is wholly ahead of the origin. Each array starts a 64-byte
+/// line where `N` is 16, so the AVX-512 blocks store them aligned.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub(crate) struct Candidates<const N: usize> {
+    pub(crate) e: [[f32; N]; 3],
+    pub(crate) ts: [f32; N],
+    pub(crate) det: [f32; N],
+    pub(crate) bound: [f32; N],
+    pub(crate) ahead: u32,
+}
+
+impl<const N: usize> Candidates<N> {
+    /// The scalar test's last steps ([`finish_hit`]) for candidate lane
+    /// `l` of `*c` at `limit`: the hit if it passes.
+    ///
+    /// # Safety
+    /// `c` must hold lane `l` of `e`, `ts`, `det` and `ahead` as the lanes
+    /// wrote it for a candidate, and of `bound` where it is not ahead
+    /// (read through the pointer: the other lanes may be uninitialised).
+    #[inline(always)]
+    pub(crate) unsafe fn finish(c: *const Self, l: usize, limit: f32) -> Option<TriHit> {
+        let e = &(*c).e;
+        finish_hit(
+            (*c).ts[l],
+            (*c).det[l],
+            [e[0][l], e[1][l], e[2][l]],
+            limit,
+            (*c).ahead >> l & 1 != 0,
+            || (*c).bound[l],
+        )
+    }
+}
+
 /// pbrt-v4's bound on the error of `t` (§6.8.7) but for the factor
 /// `|1 / det|`, from the largest magnitudes of the sheared `x`, `y`, of
 /// `z` before (`z_world`) and after (`zs`) its scaling by `1 / d_z`, and

@@ -11,7 +11,7 @@
 //! exactly what the scalar test rejects at those steps and nothing else;
 //! the few lanes that pass (almost always real hits) then finish one at a
 //! time from the lanes' values with the scalar test's own last steps
-//! ([`finish_hit`]: the division, the range of `t`, the straddle bound;
+//! ([`Candidates::finish`]: the division, the range of `t`, the straddle bound;
 //! the whole scalar test again for them cost the Cornell box's render
 //! 4%), after the triangle's area check. The answers are those
 //! of single queries: a closest hit is the smallest `(t, order)` over all
@@ -30,7 +30,7 @@ use super::{Hit, Ray, ShearedRay, TriHit, Triangle, Wide4Intersector, WideNode, 
 use super::{LOOSE, STACK};
 use crate::geometry::accel::keep_closest;
 use crate::geometry::gamma;
-use crate::geometry::triangle::{finish_hit, is_degenerate, EDGE_ABS, EDGE_REL, LOOSEN};
+use crate::geometry::triangle::{is_degenerate, Candidates, EDGE_ABS, EDGE_REL, LOOSEN};
 use crate::simd8::{abs, high, le, load8, low, lt};
 use glam::Vec3;
 use std::arch::x86_64::*;
@@ -268,18 +268,8 @@ trait Query {
     fn out(&self, lane: usize) -> Self::Out;
 }
 
-/// What [`Lanes::candidates`] computed for the candidate lanes, for
-/// [`finish_hit`] to finish one lane at a time: the scaled `t`, the
-/// determinant, the edge functions, the lanes whose triangle is wholly
-/// ahead of the origin, and for the others the straddle bound but for its
-/// factor `|1 / det|` (written only where a candidate needs it).
-struct Found {
-    ts: [f32; W],
-    det: [f32; W],
-    e: [[f32; W]; 3],
-    ahead: u32,
-    bound: [f32; W],
-}
+/// What [`Lanes::candidates`] computed for a triangle's candidate lanes.
+type Found = Candidates<W>;
 
 /// pbrt-v4's straddle bound in lanes: [`straddle_bound`](crate::geometry::triangle::straddle_bound)
 /// from the lanes' sheared `x`, `y`, unscaled `z`, scaled `zs` and edge
@@ -324,7 +314,7 @@ unsafe fn max3(v: &[__m256; 3]) -> __m256 {
 
 /// Tests `tri` (blob index `i`) for the lanes `m` of `q`; returns the
 /// lanes that have their answer. The lanes that pass the test's first
-/// steps finish one at a time ([`finish_hit`]; a triangle with no area is
+/// steps finish one at a time ([`Candidates::finish`]; a triangle with no area is
 /// never hit).
 #[inline(always)]
 unsafe fn leaf<Q: Query>(q: &mut Q, lanes: &Lanes, tri: &Triangle, i: u32, m: u32) -> u32 {
@@ -342,17 +332,9 @@ unsafe fn leaf<Q: Query>(q: &mut Q, lanes: &Lanes, tri: &Triangle, i: u32, m: u3
     while c != 0 {
         let l = c.trailing_zeros() as usize;
         c &= c - 1;
-        // Safety: `candidates` wrote lane `l` of every field it reads
-        // (`bound` where the lane is not ahead), its bit being set.
-        let e = &(*f).e;
-        let h = finish_hit(
-            (*f).ts[l],
-            (*f).det[l],
-            [e[0][l], e[1][l], e[2][l]],
-            q.limit()[l],
-            (*f).ahead >> l & 1 != 0,
-            || (*f).bound[l],
-        );
+        // Safety: `candidates` wrote lane `l` of every field `finish`
+        // reads, its bit being set.
+        let h = Found::finish(f, l, q.limit()[l]);
         if let Some(h) = h {
             done |= (q.hit(l, h, i) as u32) << l;
         }
