@@ -297,13 +297,11 @@ unsafe fn pair_index(e: __m128i) -> (__m256i, __m256d) {
     (_mm256_or_si256(low, high), _mm256_castsi256_pd(upper))
 }
 
-/// `col[idx]` per lane, from one register (`col` has eight entries at
-/// least).
+/// `col[idx]` per lane into `out`, from one register ([`pick`] from the
+/// column's start; `col` has eight entries at least).
 #[inline(always)]
 unsafe fn permute32(col: &[f32], idx: __m256i, out: &mut [f32; W]) {
-    debug_assert!(col.len() >= W);
-    let v = _mm256_permutevar8x32_ps(_mm256_loadu_ps(col.as_ptr()), idx);
-    _mm256_storeu_ps(out.as_mut_ptr(), v);
+    _mm256_storeu_ps(out.as_mut_ptr(), pick(col, 0, true, idx));
 }
 
 /// The points [`choose`] picks on a chunk's triangles: barycentrics, the
