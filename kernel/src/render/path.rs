@@ -567,6 +567,38 @@ pub struct Path {
 }
 
 impl Path {
+    fn new(ray: Ray, rng: Rng) -> Path {
+        Path {
+            ray,
+            rng,
+            beta: Vec3::ONE,
+            l: Vec3::ZERO,
+            prev_pdf: None,
+            prev_p: ray.o,
+            depth: 0,
+            direct: None,
+            pending: false,
+            pending_albedo: Vec3::ZERO,
+            pending_at: Vec3::ZERO,
+        }
+    }
+
+    /// Starts the path of a camera ray in place, as [`Path::new`] would.
+    #[inline(always)]
+    fn start(&mut self, ray: Ray, rng: Rng) {
+        self.ray = ray;
+        self.rng = rng;
+        self.beta = Vec3::ONE;
+        self.l = Vec3::ZERO;
+        self.prev_pdf = None;
+        self.prev_p = ray.o;
+        self.depth = 0;
+        self.direct = None;
+        self.pending = false;
+        self.pending_albedo = Vec3::ZERO;
+        self.pending_at = Vec3::ZERO;
+    }
+
     /// Adds the direct light of the path's last shaded hit: the
     /// contributions of its shadow entries that are not `occluded`.
     #[inline(always)]
@@ -692,7 +724,6 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
         let mut owners: Vec<(usize, u64)> = Vec::with_capacity(WAVEFRONT);
         let mut rays = Vec::with_capacity(WAVEFRONT);
         while jobs.peek().is_some() {
-            scratch.paths.clear();
             samples.clear();
             owners.clear();
             for (sample, i, stream) in jobs.by_ref().take(WAVEFRONT) {
@@ -700,21 +731,19 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
                 owners.push((i, stream));
             }
             s.camera.rays(&samples, self.config.jitter, &mut rays);
-            for ((sample, &(_, stream)), &ray) in samples.iter().zip(&owners).zip(&rays) {
+            // Each path's fields written in place (a `Path` built and then
+            // pushed is copied through the stack, whose loads wait on
+            // stores they straddle).
+            let paths = &mut scratch.paths;
+            paths.truncate(samples.len());
+            paths.resize_with(samples.len(), || {
+                Path::new(Ray::new(Vec3::ZERO, Vec3::Z), Rng::new(0, 0))
+            });
+            for (((sample, &(_, stream)), &ray), p) in
+                samples.iter().zip(&owners).zip(&rays).zip(paths.iter_mut())
+            {
                 stats.camera_rays += 1;
-                scratch.paths.push(Path {
-                    ray,
-                    rng: Rng::for_pixel_sample(stream, sample.k),
-                    beta: Vec3::ONE,
-                    l: Vec3::ZERO,
-                    prev_pdf: None,
-                    prev_p: ray.o,
-                    depth: 0,
-                    direct: None,
-                    pending: false,
-                    pending_albedo: Vec3::ZERO,
-                    pending_at: Vec3::ZERO,
-                });
+                p.start(ray, Rng::for_pixel_sample(stream, sample.k));
             }
             self.trace_paths(scratch, stats);
             for (p, &(o, _)) in scratch.paths.iter().zip(&owners) {
