@@ -646,6 +646,15 @@ pub struct PathScratch {
     light_u: Vec<[f32; 3]>,
     #[cfg(target_arch = "x86_64")]
     next_queries: Vec<(Ray, f32)>,
+    /// The diffuse rounds' previous shadow entries and their answers,
+    /// whose direct light the paths that went on add when they are next
+    /// shaded, and the paths that ended in a round.
+    #[cfg(target_arch = "x86_64")]
+    prev_shadows: ShadowQueue,
+    #[cfg(target_arch = "x86_64")]
+    prev_occluded: Vec<bool>,
+    #[cfg(target_arch = "x86_64")]
+    ended: Vec<u32>,
     /// The round's rays and the next round's as the flat intersector
     /// takes them (made in the diffuse rounds' lanes).
     #[cfg(target_arch = "x86_64")]

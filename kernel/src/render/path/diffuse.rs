@@ -117,6 +117,9 @@ impl<V: Variant> PathTracer<'_, '_, V> {
             traced,
             traced_hits,
             light_u,
+            prev_shadows,
+            prev_occluded,
+            ended,
             ..
         } = scratch;
         // The flat intersector takes the shading step's prepared rays.
@@ -131,6 +134,9 @@ impl<V: Variant> PathTracer<'_, '_, V> {
         // The first round's rays are camera rays of neighbouring pixels
         // (and their shadow rays): coherent.
         let mut coherent = true;
+        // The first round's paths have no direct light waiting.
+        prev_shadows.clear();
+        prev_occluded.clear();
         while !live.is_empty() {
             hits.clear();
             hits.resize(queries.len(), None);
@@ -154,14 +160,17 @@ impl<V: Variant> PathTracer<'_, '_, V> {
             next.clear();
             next_queries.clear();
             next_prepared.clear();
+            ended.clear();
             self.shade_round(
                 dl,
                 paths,
                 live,
                 queries,
                 hits,
+                (prev_shadows, prev_occluded),
                 shadows,
                 next,
+                ended,
                 next_queries,
                 flat.is_some().then_some(&mut *next_prepared),
                 light_u,
@@ -177,9 +186,14 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                 traced_hits,
                 stats,
             );
-            for &i in live.iter() {
+            // The paths that went on add this direct light when they are
+            // next shaded (their cache lines are loaded then anyway); the
+            // others now.
+            for &i in ended.iter() {
                 paths[i as usize].add_direct(shadows, occluded);
             }
+            std::mem::swap(shadows, prev_shadows);
+            std::mem::swap(occluded, prev_occluded);
             std::mem::swap(live, next);
             std::mem::swap(queries, next_queries);
             std::mem::swap(prepared, next_prepared);
@@ -190,8 +204,10 @@ impl<V: Variant> PathTracer<'_, '_, V> {
     /// Shades the round's paths `live`, whose rays `queries` met `hits`
     /// (`None`: the ray left the scene), as `shade` and `advance` do with
     /// lanes: the light samples into `shadows`, and the paths that go on
-    /// into `next` with their new rays in `next_queries`. `light_u` is
-    /// scratch.
+    /// into `next` with their new rays in `next_queries`, the others that
+    /// were shaded into `ended`. Each path first adds the direct light of
+    /// the round before (`prev`: its shadow entries and their answers), as
+    /// it would have at that round's end. `light_u` is scratch.
     ///
     /// # Safety
     /// The CPU must support AVX2.
@@ -204,8 +220,10 @@ impl<V: Variant> PathTracer<'_, '_, V> {
         live: &[u32],
         queries: &[(Ray, f32)],
         hits: &[Option<Hit>],
+        prev: (&ShadowQueue, &[bool]),
         shadows: &mut ShadowQueue,
         next: &mut Vec<u32>,
+        ended: &mut Vec<u32>,
         next_queries: &mut Vec<(Ray, f32)>,
         mut next_prepared: Option<&mut Vec<(Option<LaneRay>, f32)>>,
         light_u: &mut Vec<[f32; 3]>,
@@ -222,6 +240,7 @@ impl<V: Variant> PathTracer<'_, '_, V> {
             light_u.clear();
             for ((&i, (ray, _)), hit) in live.iter().zip(queries).zip(hits) {
                 let p = &mut paths[i as usize];
+                p.add_direct(prev.0, prev.1);
                 let Some(hit) = hit else {
                     continue;
                 };
@@ -390,17 +409,21 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                 p.direct = Some((p.beta, first, end));
                 // advance's steps, in its order.
                 if !continues || ok >> j & 1 == 0 {
+                    ended.push(i);
                     continue;
                 }
                 if finite >> j & 1 == 0 {
                     stats.guarded += 1;
+                    ended.push(i);
                     continue;
                 }
                 if dies >> j & 1 != 0 {
+                    ended.push(i);
                     continue;
                 }
                 if self.capped && p.depth + 1 == SAFETY_CAP {
                     stats.depth_capped += 1;
+                    ended.push(i);
                     continue;
                 }
                 p.beta = at3(&beta);
