@@ -583,7 +583,10 @@ impl Path {
         }
     }
 
-    /// Starts the path of a camera ray in place, as [`Path::new`] would.
+    /// Starts the path of a camera ray in place, as [`Path::new`] would,
+    /// one field at a time: an assignment of a whole `Path` may be built
+    /// on the stack and copied (it was, inlined into `tile`), its loads
+    /// waiting on the stores they straddle.
     #[inline(always)]
     fn start(&mut self, ray: Ray, rng: Rng) {
         self.ray = ray;
