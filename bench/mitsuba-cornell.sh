@@ -15,9 +15,11 @@
 # bench/mitsuba_cornell.py converts the XML (ElementTree; the subset this
 # scene uses, anything else is refused) into a Mitsuba scene (PLY shapes,
 # see the equivalence notes at the top of that file); kiln renders seeds 1
-# and 2 on 2 threads and on 1 thread, RUNS times each (time: the process's
-# wall time, the blob compiled beforehand; the kernel's own closing line is
-# logged beside it); each Mitsuba variant renders in a fresh process, seeds 1,
+# and 2 on 2 threads and on 1 thread, RUNS times each before Mitsuba and
+# RUNS times after it (time: the process's wall time, the blob compiled
+# beforehand; the kernel's own closing line is logged beside it; the two
+# series' medians are printed apart, so that a machine whose speed drifts
+# during the run shows it); each Mitsuba variant renders in a fresh process, seeds 1,
 # 2, then RUNS - 1 more: the first render of the process is "cold" (for
 # llvm_ad_rgb it traces and JIT-compiles the kernels, with an empty kernel
 # cache: HOME points at a new folder, so ~/.drjit is empty), the others are
@@ -79,18 +81,22 @@ if ! "$kernel" "$blob" -o "$work/probe.pfm" --spp 1 -q 2> "$work/probe.txt"; the
   echo "kiln: $(cat "$work/probe.txt") -- comparing Mitsuba with itself only" >&2
   kiln=0
 fi
-if [ "$kiln" = 1 ]; then
+# kiln_runs PHASE: RUNS renders of each seed on 2 and on 1 thread.
+kiln_runs() {
   for i in $(seq "$runs"); do
     for t in 2 1; do
       for s in 1 2; do
         t0=$(now)
         "$kernel" "$blob" -o "$work/kiln-t$t-s$s.pfm" --spp "$spp" --seed "$s" --threads "$t" 2> "$work/kiln-stderr.txt"
         t1=$(now)
-        echo "{\"who\":\"kiln\",\"threads\":$t,\"seed\":$s,\"spp\":$spp,\"seconds\":$(awk "BEGIN {print $t1 - $t0}")}" >> "$log"
+        echo "{\"who\":\"kiln\",\"phase\":\"$1\",\"threads\":$t,\"seed\":$s,\"spp\":$spp,\"seconds\":$(awk "BEGIN {print $t1 - $t0}")}" >> "$log"
         echo "threads $t: $(tr '\r' '\n' < "$work/kiln-stderr.txt" | grep -v '^ *$' | tail -n1)" >> "$work/kiln-summaries.txt"
       done
     done
   done
+}
+if [ "$kiln" = 1 ]; then
+  kiln_runs before
   tail -n2 "$work/kiln-summaries.txt"
   cmp -s "$work/kiln-t1-s1.pfm" "$work/kiln-t2-s1.pfm" || echo "warning: kiln's image depends on the thread count" >&2
 fi
@@ -104,6 +110,10 @@ for v in $variants; do
   "$py" bench/mitsuba_cornell.py render "$work/mitsuba" "$v" "$spp" "$seeds" "$work/$v-t1" --threads 1 \
     | sed 's/"who": "mitsuba"/"who": "mitsuba", "pinned": 1/' >> "$log"
 done
+# kiln again, after Mitsuba (the same images).
+if [ "$kiln" = 1 ]; then
+  kiln_runs after
+fi
 if [ "$ref_spp" -gt 0 ]; then
   "$py" bench/mitsuba_cornell.py render "$work/mitsuba" llvm_ad_rgb "$ref_spp" 1000 "$work/ref" \
     | sed 's/"who": "mitsuba"/"who": "reference"/' >> "$log"

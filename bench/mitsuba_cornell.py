@@ -521,6 +521,19 @@ def timings(m, P):
     if kiln[1] and kiln[2]:
         P()
         P(f"kiln 2-thread speed-up: {med(kiln[1]) / med(kiln[2]):.2f}x")
+    # kiln's runs before and after Mitsuba's: how far the machine's speed
+    # moved while the others ran (the ratios above are uncertain by about
+    # as much).
+    for t in (2, 1):
+        ph = {p: [r["seconds"] for r in recs if r["who"] == "kiln" and r["threads"] == t
+                  and r.get("phase") == p] for p in ("before", "after")}
+        if ph["before"] and ph["after"]:
+            b, a = med(ph["before"]), med(ph["after"])
+            drift = (a - b) / b
+            P(f"kiln {t} thread{'s' if t > 1 else ''}: median {b:.3f} s before Mitsuba's runs, "
+              f"{a:.3f} s after ({drift:+.1%})"
+              + ("; the machine's speed changed during the run: compare the ratios with care"
+                 if abs(drift) > 0.03 else ""))
     for r in ref:
         P(f"reference: Mitsuba `{r['variant']}` {r['spp']} spp seed {r['seed']}, {r['threads']} threads: {r['seconds']:.2f} s")
     P()
