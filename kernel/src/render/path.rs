@@ -586,20 +586,34 @@ impl Path {
     /// Starts the path of a camera ray in place, as [`Path::new`] would,
     /// one field at a time: an assignment of a whole `Path` may be built
     /// on the stack and copied (it was, inlined into `tile`), its loads
-    /// waiting on the stores they straddle.
+    /// waiting on the stores they straddle. (The pattern names every
+    /// field, so a new one cannot be left out here.)
     #[inline(always)]
     fn start(&mut self, ray: Ray, rng: Rng) {
-        self.ray = ray;
-        self.rng = rng;
-        self.beta = Vec3::ONE;
-        self.l = Vec3::ZERO;
-        self.prev_pdf = None;
-        self.prev_p = ray.o;
-        self.depth = 0;
-        self.direct = None;
-        self.pending = false;
-        self.pending_albedo = Vec3::ZERO;
-        self.pending_at = Vec3::ZERO;
+        let Path {
+            ray: r,
+            rng: g,
+            beta,
+            l,
+            prev_pdf,
+            prev_p,
+            depth,
+            direct,
+            pending,
+            pending_albedo,
+            pending_at,
+        } = self;
+        *r = ray;
+        *g = rng;
+        *beta = Vec3::ONE;
+        *l = Vec3::ZERO;
+        *prev_pdf = None;
+        *prev_p = ray.o;
+        *depth = 0;
+        *direct = None;
+        *pending = false;
+        *pending_albedo = Vec3::ZERO;
+        *pending_at = Vec3::ZERO;
     }
 
     /// Adds the direct light of the path's last shaded hit: the
@@ -743,9 +757,7 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
                 owners.push((i, stream));
             }
             s.camera.rays(&samples, self.config.jitter, &mut rays);
-            // Each path's fields written in place (a `Path` built and then
-            // pushed is copied through the stack, whose loads wait on
-            // stores they straddle).
+            // Each path started where it lives (`Path::start`).
             let paths = &mut scratch.paths;
             paths.truncate(samples.len());
             paths.resize_with(samples.len(), || {

@@ -407,22 +407,21 @@ impl<V: Variant> PathTracer<'_, '_, V> {
                     }
                 };
                 p.direct = Some((p.beta, first, end));
-                // advance's steps, in its order.
-                if !continues || ok >> j & 1 == 0 {
-                    ended.push(i);
-                    continue;
-                }
-                if finite >> j & 1 == 0 {
+                // advance's steps, in its order: whether the path goes on.
+                let goes_on = if !continues || ok >> j & 1 == 0 {
+                    false
+                } else if finite >> j & 1 == 0 {
                     stats.guarded += 1;
-                    ended.push(i);
-                    continue;
-                }
-                if dies >> j & 1 != 0 {
-                    ended.push(i);
-                    continue;
-                }
-                if self.capped && p.depth + 1 == SAFETY_CAP {
+                    false
+                } else if dies >> j & 1 != 0 {
+                    false
+                } else if self.capped && p.depth + 1 == SAFETY_CAP {
                     stats.depth_capped += 1;
+                    false
+                } else {
+                    true
+                };
+                if !goes_on {
                     ended.push(i);
                     continue;
                 }
