@@ -14,7 +14,8 @@
 # with pinned mitsuba and numpy; release build of scenec and kernel;
 # bench/mitsuba_cornell.py converts the XML (ElementTree; the subset this
 # scene uses, anything else is refused) into a Mitsuba scene (PLY shapes,
-# see the equivalence notes at the top of that file); kiln renders seeds 1
+# see the equivalence notes at the top of that file) and checks that its
+# Russian roulette starts where kiln's does (rr-check); kiln renders seeds 1
 # and 2 on 2 threads and on 1 thread, RUNS times each before Mitsuba and
 # RUNS times after it (time: the process's wall time, the blob compiled
 # beforehand; the kernel's own closing line is logged beside it; the two
@@ -71,6 +72,8 @@ scene=scenes/cornell-box.xml
 blob="$work/cornell.bin"
 "$scenec" "$scene" -o "$blob" > /dev/null
 "$py" bench/mitsuba_cornell.py convert "$scene" "$work/mitsuba"
+# Mitsuba's rr_depth against kiln's roulette rule (exits 1 if they differ).
+"$py" bench/mitsuba_cornell.py rr-check "$work/mitsuba"
 read -r width height < <("$py" -c 'import json, sys; c = json.load(open(sys.argv[1]))["camera"]; print(c["width"], c["height"])' "$work/mitsuba/scene.json")
 echo "scene: $scene, ${width}x${height}, $spp spp, $runs runs; Mitsuba reference: $ref_spp spp"
 

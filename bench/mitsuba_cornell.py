@@ -20,6 +20,16 @@ Driven by bench/mitsuba-cornell.sh; runs in its virtual environment
       prints one JSON line per render ("first": the first render of the
       process, which for llvm_ad_rgb includes tracing and JIT compilation).
 
+  rr-check OUTDIR
+      Which continuation rays Mitsuba's rr_depth puts under Russian
+      roulette (see the equivalence notes): renders OUTDIR/scene.json at
+      64x64, 4 spp, in scalar_rgb with max_depth m (m - 1 continuation
+      rays) and rr_depth RR_DEPTH, against rr_depth 1000 (no roulette),
+      same seed. Roulette draws its number whether or not it plays, so the
+      images are bit for bit the same exactly when none of the m - 1
+      continuations was under roulette. Exits 1 unless that holds for
+      m - 1 = RR_DEPTH - 1 (kiln's three) and fails for m - 1 = RR_DEPTH.
+
   compare MANIFEST.json
       The metrics, a Markdown table and the PNGs; see the docstring of
       `compare`.
@@ -43,8 +53,20 @@ Equivalence (SEMANTICS.md §4, §5, §7, §8, §9 against Mitsuba's plugins):
   renders agree, red wall x = 556 on the left in both).
 - film: `hdrfilm`, rgb, float32, `box` filter (radius 0.5: each sample lands
   in its own pixel only, as kiln's per-pixel box filter).
-- integrator: `path`, max_depth -1, rr_depth 3 (kiln: roulette after 3
-  bounces), hide_emitters false; sampler `independent`, sample_count = spp.
+- integrator: `path`, max_depth -1, rr_depth 4 (RR_DEPTH below: kiln's
+  roulette after 3 bounces), hide_emitters false; sampler `independent`,
+  sample_count = spp.
+- Russian roulette: kiln's first three continuation rays are never under
+  roulette, the fourth and later are (`RR_AFTER = 3` in
+  kernel/src/render/path.rs: roulette where depth + 1 > 3, depth 0 at the
+  camera ray's hit). Mitsuba's path.cpp increments the vertex depth before
+  its test `depth >= rr_depth`, so rr_depth r puts continuation r and later
+  under roulette: kiln's rule is rr_depth 4. (Until 2026-12-15 this script
+  used rr_depth 3, which made Mitsuba's paths shorter than kiln's: it traced
+  about 14% less per sample.) `rr-check` verifies the rule on the scene.
+  Both take the survival probability from the throughput's largest
+  component; Mitsuba caps it at 0.95, kiln at 1, and here it never exceeds
+  the largest albedo, 0.78, so the cap never acts.
 """
 
 import json
@@ -233,12 +255,16 @@ def convert(xml_path, outdir):
     return desc
 
 
+# Mitsuba's rr_depth for kiln's roulette rule (see the equivalence notes).
+RR_DEPTH = 4
+
+
 def mitsuba_scene(mi, desc, spp):
     cam = desc["camera"]
     eye = np.array(cam["eye"])
     scene = {
         "type": "scene",
-        "integrator": {"type": "path", "max_depth": -1, "rr_depth": 3, "hide_emitters": False},
+        "integrator": {"type": "path", "max_depth": -1, "rr_depth": RR_DEPTH, "hide_emitters": False},
         "sensor": {
             "type": "perspective",
             "fov_axis": "y",
@@ -284,6 +310,31 @@ def render(outdir, variant, spp, seeds, prefix, threads=None):
                               first=(k == 0), threads=dr.thread_count(), import_s=t_import,
                               load_s=t_load, version=mi.__version__, drjit=dr.__version__,
                               image=f"{prefix}-s{seed}.npy")), flush=True)
+
+
+def rr_check(outdir):
+    """The `rr-check` subcommand (see the module docstring)."""
+    import mitsuba as mi
+    mi.set_variant("scalar_rgb")
+    with open(os.path.join(outdir, "scene.json")) as f:
+        desc = json.load(f)
+
+    def image(max_depth, rr_depth):
+        d = mitsuba_scene(mi, desc, 4)
+        d["integrator"] = {"type": "path", "max_depth": max_depth, "rr_depth": rr_depth}
+        d["sensor"]["film"]["width"] = d["sensor"]["film"]["height"] = 64
+        return np.array(mi.render(mi.load_dict(d), spp=4, seed=7))
+
+    ok = True
+    for continuations in (RR_DEPTH - 1, RR_DEPTH):
+        m = continuations + 1
+        same = np.array_equal(image(m, RR_DEPTH), image(m, 1000))
+        want = continuations < RR_DEPTH
+        print(f"rr-check: rr_depth {RR_DEPTH}, max_depth {m} ({continuations} continuation rays): "
+              f"{'no' if same else 'some'} roulette (kiln: {'none' if want else 'on the last'})")
+        ok &= same == want
+    if not ok:
+        sys.exit(f"rr-check: Mitsuba's rr_depth {RR_DEPTH} is not kiln's roulette after 3 bounces")
 
 
 def read_pfm(path):
@@ -557,6 +608,8 @@ if __name__ == "__main__":
                 del args[i:i + 2]
             outdir, variant, spp, seeds, prefix = args
             render(outdir, variant, int(spp), [int(s) for s in seeds.split(",")], prefix, threads)
+        elif cmd == "rr-check":
+            rr_check(sys.argv[2])
         elif cmd == "compare":
             compare(sys.argv[2])
         else:

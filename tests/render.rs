@@ -125,6 +125,24 @@ fn furnace_path_tracing_gives_le_over_one_minus_albedo() {
 }
 
 #[test]
+fn russian_roulette_starts_after_three_bounces() {
+    // Inside a closed sphere no ray escapes, so the first three
+    // continuation rays of every path are traced (SEMANTICS §9: roulette
+    // after 3 bounces). The fourth is the first under roulette, and with
+    // albedo 1e-3 it survives with probability 1e-12 (the throughput's
+    // largest component, 1e-3 to the fourth): exactly three bounce rays per
+    // camera ray. (bench/mitsuba_cornell.py relies on this rule: Mitsuba's
+    // rr_depth 4.)
+    let xml = furnace(
+        1.0,
+        &diffuse(1e-3),
+        r#"<renderer type="pathtracing" samplesPerPixel="8"/>"#,
+    );
+    let out = render_xml(&xml, &[], &seeded(3));
+    assert_eq!(out.stats.bounce_rays, 3 * out.stats.camera_rays);
+}
+
+#[test]
 fn furnace_direct_only_gives_le_times_one_plus_albedo() {
     for (radius, albedo) in [(1.0, 0.5), (1e-3, 0.3), (1e4, 0.9)] {
         for renderer in [
