@@ -518,6 +518,33 @@ mod tests {
     }
 
     #[test]
+    fn renders_started_inside_the_pool_at_once_finish_and_agree() {
+        // The tile driver broadcasts to every thread of the current pool.
+        // Renders started from that pool's own workers, several at once,
+        // must neither wait on each other forever nor differ.
+        let blob = busy_scene(false).finish();
+        let opts = RenderOptions {
+            seed: 3,
+            ..Default::default()
+        };
+        let alone = render_bytes(&blob, &opts).unwrap().image;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let images: Vec<Image> = pool.install(|| {
+            use rayon::prelude::*;
+            (0..4)
+                .into_par_iter()
+                .map(|_| render_bytes(&blob, &opts).unwrap().image)
+                .collect()
+        });
+        for im in &images {
+            assert_eq!(*im, alone);
+        }
+    }
+
+    #[test]
     fn emitter_seen_from_its_front_shows_its_radiance() {
         let mut b = SceneBuilder::new();
         // An emitter at z = 0 under the camera, flipped to face up (+z) by
