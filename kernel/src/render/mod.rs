@@ -282,16 +282,15 @@ pub fn render_tiles<R: PixelRenderer>(
         }
         mine
     });
-    // Back in tile order, whichever thread rendered each.
-    let mut done: Vec<Option<(Vec<Vec3>, RenderStats)>> = (0..tiles.len()).map(|_| None).collect();
-    for (i, px, stats) in per_thread.into_iter().flatten() {
-        done[i] = Some((px, stats));
-    }
+    // Back in tile order, whichever thread rendered each (the counter
+    // gave every index to exactly one thread).
+    let mut done: Vec<(usize, Vec<Vec3>, RenderStats)> = per_thread.into_iter().flatten().collect();
+    done.sort_unstable_by_key(|&(i, ..)| i);
+    assert_eq!(done.len(), tiles.len(), "every tile is taken by one thread");
     bar.finish_and_clear();
     let mut image = Image::new(w, h);
     let mut stats = RenderStats::default();
-    for (&(x0, y0), tile) in tiles.iter().zip(&done) {
-        let (px, s) = tile.as_ref().expect("every tile is taken by one thread");
+    for (&(x0, y0), (_, px, s)) in tiles.iter().zip(&done) {
         stats.add(s);
         let tw = (x0 + TILE).min(w) - x0;
         for (k, v) in px.iter().enumerate() {

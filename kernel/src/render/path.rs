@@ -567,14 +567,16 @@ pub struct Path {
 }
 
 impl Path {
-    fn new(ray: Ray, rng: Rng) -> Path {
+    /// A slot for a path, to be [`Path::start`]ed before use (its values
+    /// are never read).
+    fn unstarted() -> Path {
         Path {
-            ray,
-            rng,
-            beta: Vec3::ONE,
+            ray: Ray::new(Vec3::ZERO, Vec3::Z),
+            rng: Rng::new(0, 0),
+            beta: Vec3::ZERO,
             l: Vec3::ZERO,
             prev_pdf: None,
-            prev_p: ray.o,
+            prev_p: Vec3::ZERO,
             depth: 0,
             direct: None,
             pending: false,
@@ -583,11 +585,12 @@ impl Path {
         }
     }
 
-    /// Starts the path of a camera ray in place, as [`Path::new`] would,
-    /// one field at a time: an assignment of a whole `Path` may be built
-    /// on the stack and copied (it was, inlined into `tile`), its loads
-    /// waiting on the stores they straddle. (The pattern names every
-    /// field, so a new one cannot be left out here.)
+    /// Starts the path of a camera ray in place (the one place a path's
+    /// starting state is written), one field at a time: an assignment of
+    /// a whole `Path` may be built on the stack and copied (it was,
+    /// inlined into `tile`), its loads waiting on the stores they
+    /// straddle. (The pattern names every field, so a new one cannot be
+    /// left out here.)
     #[inline(always)]
     fn start(&mut self, ray: Ray, rng: Rng) {
         let Path {
@@ -760,9 +763,7 @@ impl<V: Variant> PixelRenderer for PathTracer<'_, '_, V> {
             // Each path started where it lives (`Path::start`).
             let paths = &mut scratch.paths;
             paths.truncate(samples.len());
-            paths.resize_with(samples.len(), || {
-                Path::new(Ray::new(Vec3::ZERO, Vec3::Z), Rng::new(0, 0))
-            });
+            paths.resize_with(samples.len(), Path::unstarted);
             for (((sample, &(_, stream)), &ray), p) in
                 samples.iter().zip(&owners).zip(&rays).zip(paths.iter_mut())
             {
